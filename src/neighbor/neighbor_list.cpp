@@ -1,0 +1,194 @@
+#include "neighbor/neighbor_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace demix {
+namespace {
+
+std::uint64_t pair_key(std::uint32_t i, std::uint32_t j) { return (std::uint64_t(i) << 32) | j; }
+
+struct Grid {
+  double cell = 0;
+  Vec3 lo;
+  int nx = 1, ny = 1, nz = 1;
+  double rmax = 0;
+  std::vector<std::int32_t> start, items;
+
+  int clampi(double v, int n) const { return std::clamp(static_cast<int>(std::floor(v / cell)), 0, n - 1); }
+  int cx(double v) const { return clampi(v - lo.x, nx); }
+  int cy(double v) const { return clampi(v - lo.y, ny); }
+  int cz(double v) const { return clampi(v - lo.z, nz); }
+  std::size_t index(int ix, int iy, int iz) const { return (std::size_t(iz) * ny + iy) * nx + ix; }
+};
+
+}  // namespace
+
+bool NeighborList::needs_rebuild(const Particles& p) const {
+  if (!valid_ || x_at_build_.size() != p.size()) return true;
+  const double lim2 = 0.25 * skin_ * skin_;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (norm2(p.x[i] - x_at_build_[i]) > lim2) return true;
+  return false;
+}
+
+std::vector<NeighborList::Carried> NeighborList::extract(const std::vector<std::int64_t>* map) const {
+  std::vector<Carried> out;
+  const ContactHistory zero{};
+  for (std::size_t i = 0; i + 1 < row_start_.size(); ++i)
+    for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+      const ContactHistory& h = hist_[k];
+      if (h.tangential == zero.tangential && h.rolling == zero.rolling) continue;
+      std::int64_t a = static_cast<std::int64_t>(i), b = col_[k];
+      if (map) {
+        a = (*map)[a];
+        b = (*map)[b];
+        if (a < 0 || b < 0) continue;
+        if (a > b) std::swap(a, b);
+      }
+      out.push_back({pair_key(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)), h});
+    }
+  if (map) std::sort(out.begin(), out.end(), [](const Carried& l, const Carried& r) { return l.key < r.key; });
+  return out;
+}
+
+void NeighborList::remap(const std::vector<std::int64_t>& old_to_new) {
+  pending_ = extract(&old_to_new);
+  has_pending_ = true;
+  valid_ = false;
+}
+
+void NeighborList::build(const Particles& p) {
+  std::vector<Carried> carried = has_pending_ ? std::move(pending_) : extract(nullptr);
+  has_pending_ = false;
+  pending_.clear();
+
+  const std::size_t n = p.size();
+  row_start_.assign(n + 1, 0);
+  col_.clear();
+  hist_.clear();
+  x_at_build_ = p.x;
+  valid_ = true;
+  ++builds_;
+  if (n == 0) return;
+
+  // Size levels: sorted distinct radii grouped greedily by level_ratio_.
+  std::vector<double> radii = p.radius;
+  std::sort(radii.begin(), radii.end());
+  radii.erase(std::unique(radii.begin(), radii.end()), radii.end());
+  std::vector<double> level_max;  // largest radius per level, ascending
+  double level_min = radii.front();
+  for (double r : radii) {
+    if (r > level_ratio_ * level_min) {
+      level_min = r;
+      level_max.push_back(r);
+    } else if (level_max.empty()) {
+      level_max.push_back(r);
+    } else {
+      level_max.back() = r;
+    }
+  }
+  levels_ = static_cast<int>(level_max.size());
+  std::vector<int> level(n);
+  for (std::size_t i = 0; i < n; ++i)
+    level[i] = static_cast<int>(std::lower_bound(level_max.begin(), level_max.end(), p.radius[i]) - level_max.begin());
+
+  Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
+  Vec3 hi = -lo;
+  for (const Vec3& x : p.x)
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], x[d]);
+      hi[d] = std::max(hi[d], x[d]);
+    }
+
+  std::vector<Grid> grids(levels_);
+  for (int l = 0; l < levels_; ++l) {
+    Grid& g = grids[l];
+    g.rmax = level_max[l];
+    g.lo = lo;
+    g.cell = 2 * g.rmax + skin_;
+    // Cap the number of cells so that a few far-flung particles cannot make the
+    // grid huge: at most about 8 cells per particle.
+    const double cap = 8.0 * static_cast<double>(n) + 64.0;
+    for (;;) {
+      g.nx = std::max(1, static_cast<int>((hi.x - lo.x) / g.cell) + 1);
+      g.ny = std::max(1, static_cast<int>((hi.y - lo.y) / g.cell) + 1);
+      g.nz = std::max(1, static_cast<int>((hi.z - lo.z) / g.cell) + 1);
+      if (double(g.nx) * g.ny * g.nz <= cap) break;
+      g.cell *= 1.5;
+    }
+    g.start.assign(std::size_t(g.nx) * g.ny * g.nz + 1, 0);
+  }
+  std::vector<std::size_t> cell_of(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Grid& g = grids[level[i]];
+    cell_of[i] = g.index(g.cx(p.x[i].x), g.cy(p.x[i].y), g.cz(p.x[i].z));
+    ++grids[level[i]].start[cell_of[i] + 1];
+  }
+  for (Grid& g : grids) {
+    for (std::size_t c = 1; c < g.start.size(); ++c) g.start[c] += g.start[c - 1];
+    g.items.assign(g.start.back(), 0);
+  }
+  {
+    std::vector<std::vector<std::int32_t>> fill(levels_);
+    for (int l = 0; l < levels_; ++l) fill[l].assign(grids[l].start.begin(), grids[l].start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) grids[level[i]].items[fill[level[i]][cell_of[i]]++] = static_cast<std::int32_t>(i);
+  }
+
+  // Collect pairs (a < b) into per-row buckets.
+  std::vector<std::uint64_t> pairs;
+  pairs.reserve(n * 8);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 xi = p.x[i];
+    const double ri = p.radius[i];
+    for (int l = 0; l <= level[i]; ++l) {
+      const Grid& g = grids[l];
+      const double range = ri + g.rmax + skin_;
+      const int x0 = g.cx(xi.x - range), x1 = g.cx(xi.x + range);
+      const int y0 = g.cy(xi.y - range), y1 = g.cy(xi.y + range);
+      const int z0 = g.cz(xi.z - range), z1 = g.cz(xi.z + range);
+      const bool same = l == level[i];
+      for (int iz = z0; iz <= z1; ++iz)
+        for (int iy = y0; iy <= y1; ++iy)
+          for (int ix = x0; ix <= x1; ++ix) {
+            const std::size_t c = g.index(ix, iy, iz);
+            for (std::int32_t k = g.start[c]; k < g.start[c + 1]; ++k) {
+              const std::size_t j = static_cast<std::size_t>(g.items[k]);
+              if (same && j <= i) continue;
+              const double cut = ri + p.radius[j] + skin_;
+              if (norm2(p.x[j] - xi) < cut * cut) {
+                const auto a = static_cast<std::uint32_t>(std::min(i, j));
+                const auto b = static_cast<std::uint32_t>(std::max(i, j));
+                pairs.push_back(pair_key(a, b));
+              }
+            }
+          }
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+  col_.resize(pairs.size());
+  hist_.assign(pairs.size(), ContactHistory{});
+  std::size_t c = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const std::uint64_t key = pairs[k];
+    ++row_start_[(key >> 32) + 1];
+    col_[k] = static_cast<std::int32_t>(key & 0xffffffffu);
+    // Carry history: both sequences are sorted by key.
+    while (c < carried.size() && carried[c].key < key) ++c;
+    if (c < carried.size() && carried[c].key == key) hist_[k] = carried[c].h;
+  }
+  for (std::size_t i = 1; i <= n; ++i) row_start_[i] += row_start_[i - 1];
+}
+
+std::vector<std::pair<int, int>> brute_force_pairs(const Particles& p, double skin) {
+  std::vector<std::pair<int, int>> out;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double cut = p.radius[i] + p.radius[j] + skin;
+      if (norm2(p.x[i] - p.x[j]) < cut * cut) out.emplace_back(int(i), int(j));
+    }
+  return out;
+}
+
+}  // namespace demix

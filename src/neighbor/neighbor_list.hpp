@@ -1,0 +1,75 @@
+#pragma once
+// Verlet neighbour list over a hierarchy of cell grids, with the contact
+// history of each pair stored beside the pair.
+//
+// Particles are grouped into size levels (radii within a factor `level_ratio`
+// of each other share a level); each level has its own cell grid with cells of
+// one largest diameter plus the skin. A particle searches its own level and
+// every level of smaller particles, so a large particle scans many small cells
+// but a small particle never scans a huge neighbourhood: the cost stays close
+// to the monodisperse cost for size ratios up to 10 and beyond (the scheme of
+// Ogarko & Luding 2012, "A fast multilevel algorithm for contact detection of
+// arbitrarily polydisperse objects").
+//
+// The list is a half list in compressed-row form: row i holds the j > i within
+// r_i + r_j + skin, sorted by j. It is rebuilt when any particle has moved more
+// than half the skin since the last build (then no pair can have come into
+// contact unseen).
+#include <cstdint>
+#include <vector>
+
+#include "contact/contact_geometry.hpp"
+#include "state/particles.hpp"
+
+namespace demix {
+
+class NeighborList {
+ public:
+  explicit NeighborList(double skin = 0, double level_ratio = 3.0) : skin_(skin), level_ratio_(level_ratio) {}
+
+  void set_skin(double s) { skin_ = s; }
+  double skin() const { return skin_; }
+
+  // Rebuild from current positions; the history of pairs that stay in the list
+  // is carried over, new pairs start with zero history.
+  void build(const Particles& p);
+  bool needs_rebuild(const Particles& p) const;
+  // Particles were compacted (removed); old_to_new maps slots (-1 = removed).
+  // Keeps histories and forces a rebuild.
+  void remap(const std::vector<std::int64_t>& old_to_new);
+  void invalidate() { valid_ = false; }
+  bool valid() const { return valid_; }
+
+  std::size_t rows() const { return row_start_.empty() ? 0 : row_start_.size() - 1; }
+  std::size_t pair_count() const { return col_.size(); }
+  const std::vector<std::int32_t>& row_start() const { return row_start_; }
+  const std::vector<std::int32_t>& col() const { return col_; }
+  std::vector<ContactHistory>& history() { return hist_; }
+  const std::vector<ContactHistory>& history() const { return hist_; }
+  std::uint64_t builds() const { return builds_; }
+  int levels() const { return levels_; }
+
+ private:
+  struct Carried {
+    std::uint64_t key;
+    ContactHistory h;
+  };
+  std::vector<Carried> extract(const std::vector<std::int64_t>* map) const;
+
+  double skin_;
+  double level_ratio_;
+  bool valid_ = false;
+  int levels_ = 0;
+  std::vector<std::int32_t> row_start_, col_;
+  std::vector<ContactHistory> hist_;
+  std::vector<Vec3> x_at_build_;
+  std::vector<Carried> pending_;
+  bool has_pending_ = false;
+  std::uint64_t builds_ = 0;
+};
+
+// All pairs (i < j) with |x_i - x_j| < r_i + r_j + skin, by brute force: the
+// oracle for the tests.
+std::vector<std::pair<int, int>> brute_force_pairs(const Particles& p, double skin);
+
+}  // namespace demix

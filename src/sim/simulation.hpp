@@ -1,0 +1,101 @@
+#pragma once
+// The simulation object: owns particles, materials, walls and the neighbour
+// list, and advances them one velocity-Verlet step at a time. It knows nothing
+// about scenario files, stages or output; those drive it from outside.
+//
+// One step (see ARCHITECTURE.md):
+//   1. half-kick velocities and spins with the old forces, drift positions;
+//   2. remove particles that left the domain;
+//   3. refresh wall poses for the new time;
+//   4. rebuild the neighbour list if a particle moved more than half the skin;
+//   5. compute particle-particle and particle-wall contact forces, add gravity;
+//   6. half-kick with the new forces.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "material/material_table.hpp"
+#include "neighbor/neighbor_list.hpp"
+#include "state/particles.hpp"
+#include "walls/wall.hpp"
+
+namespace demix {
+
+struct Box {
+  Vec3 lo, hi;
+  bool contains(const Vec3& x) const {
+    return x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
+  }
+};
+
+struct StepStats {
+  std::size_t particle_contacts = 0;
+  std::size_t wall_contacts = 0;
+  double max_overlap_ratio = 0;  // largest overlap / smaller radius this step
+};
+
+class Simulation {
+ public:
+  Simulation() = default;
+
+  // Set-up.
+  MaterialTable& materials() { return materials_; }
+  const MaterialTable& materials() const { return materials_; }
+  void set_time_step(double dt) { dt_ = dt; }
+  void set_gravity(Vec3 g) { gravity_ = g; }
+  void set_domain(std::optional<Box> b) { domain_ = b; }
+  void set_skin(double s) { nlist_.set_skin(s); }
+  int add_wall(Wall w);
+  std::size_t add_particle(int species, double radius, Vec3 x, Vec3 v = {}, double density = -1);
+
+  // Advancing.
+  void step();
+  // Forces for the current state without moving anything (used at start).
+  void compute_forces();
+
+  // State.
+  const Particles& particles() const { return particles_; }
+  Particles& particles() { return particles_; }
+  std::vector<Wall>& walls() { return walls_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  int find_wall(const std::string& name) const;
+  double time() const { return time_; }
+  std::int64_t step_count() const { return step_; }
+  double time_step() const { return dt_; }
+  Vec3 gravity() const { return gravity_; }
+  const StepStats& stats() const { return stats_; }
+  std::size_t lost_particles() const { return lost_; }
+  const NeighborList& neighbors() const { return nlist_; }
+
+  double kinetic_energy() const;  // translational + rotational, J
+  Vec3 momentum() const;
+  // Smallest Rayleigh time over all particles (0 when empty).
+  double rayleigh_time_step() const;
+
+  // Called when particles are added from outside (insertion): the neighbour
+  // list is rebuilt before the next force computation.
+  void particles_changed();
+
+ private:
+  void refresh_wall_poses();
+  void remove_escaped();
+  void particle_forces();
+  void wall_forces();
+
+  MaterialTable materials_;
+  Particles particles_;
+  std::vector<Wall> walls_;
+  std::vector<std::size_t> wall_prim_offset_;
+  std::vector<std::vector<ContactHistory>> wall_hist_;  // [primitive][particle]
+  NeighborList nlist_;
+  double dt_ = 1e-5;
+  Vec3 gravity_{0, 0, -9.81};
+  std::optional<Box> domain_;
+  double time_ = 0;
+  std::int64_t step_ = 0;
+  std::int64_t next_id_ = 1;
+  std::size_t lost_ = 0;
+  StepStats stats_;
+};
+
+}  // namespace demix

@@ -1,0 +1,61 @@
+#pragma once
+// Particle state as a struct of arrays: each quantity is one contiguous array
+// indexed by the particle's slot. Slots are compacted when particles leave, so
+// `id` is the stable name a user sees in output files.
+#include <cstdint>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace demix {
+
+struct Particles {
+  std::vector<std::int64_t> id;
+  std::vector<int> species;
+  std::vector<double> radius;
+  std::vector<double> mass;
+  std::vector<double> inertia;  // moment of inertia of a solid sphere, 2/5 m r^2
+  std::vector<Vec3> x, v, omega;
+  std::vector<Vec3> force, torque;
+
+  std::size_t size() const { return x.size(); }
+
+  // Append a sphere at rest; returns its slot.
+  std::size_t add(std::int64_t pid, int sp, double r, double density, Vec3 pos, Vec3 vel = {}) {
+    id.push_back(pid);
+    species.push_back(sp);
+    radius.push_back(r);
+    const double m = density * 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
+    mass.push_back(m);
+    inertia.push_back(0.4 * m * r * r);
+    x.push_back(pos);
+    v.push_back(vel);
+    omega.push_back({});
+    force.push_back({});
+    torque.push_back({});
+    return x.size() - 1;
+  }
+
+  // Keep only slots with keep[i] true, preserving order. Returns old->new slot
+  // map (-1 for removed slots) so that contact histories can follow.
+  std::vector<std::int64_t> compact(const std::vector<char>& keep) {
+    std::vector<std::int64_t> map(size(), -1);
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < size(); ++i) {
+      if (!keep[i]) continue;
+      map[i] = static_cast<std::int64_t>(n);
+      id[n] = id[i]; species[n] = species[i]; radius[n] = radius[i];
+      mass[n] = mass[i]; inertia[n] = inertia[i];
+      x[n] = x[i]; v[n] = v[i]; omega[n] = omega[i];
+      force[n] = force[i]; torque[n] = torque[i];
+      ++n;
+    }
+    for (auto* a : {&radius, &mass, &inertia}) a->resize(n);
+    for (auto* a : {&x, &v, &omega, &force, &torque}) a->resize(n);
+    id.resize(n);
+    species.resize(n);
+    return map;
+  }
+};
+
+}  // namespace demix

@@ -1,0 +1,16 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB DEMIX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(demix_tests ${DEMIX_TEST_SOURCES})
+target_link_libraries(demix_tests PRIVATE demix_core GTest::gtest GTest::gtest_main)
+target_compile_definitions(demix_tests PRIVATE DEMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               DEMIX_BINARY="$<TARGET_FILE:demix>")
+add_dependencies(demix_tests demix)
+gtest_discover_tests(demix_tests DISCOVERY_TIMEOUT 60)
+
+# End-to-end: run demix on small scenarios and read every file it writes back
+# with VTK's own readers (Debian's python3-vtk9), which is what ParaView uses.
+add_test(NAME vtk_readback
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk_readback.py $<TARGET_FILE:demix>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/vtk_readback_out)
