@@ -22,9 +22,11 @@ int Simulation::find_wall(const std::string& name) const {
   return -1;
 }
 
-std::size_t Simulation::add_particle(int species, double radius, Vec3 x, Vec3 v, double density) {
+std::size_t Simulation::add_particle(int species, double radius, Vec3 x, Vec3 v, double density, std::int64_t id) {
   const double rho = density > 0 ? density : materials_.species(species).density;
-  const std::size_t slot = particles_.add(next_id_++, species, radius, rho, x, v);
+  if (id < 0) id = next_id_;
+  next_id_ = std::max(next_id_, id + 1);
+  const std::size_t slot = particles_.add(id, species, radius, rho, x, v);
   for (auto& h : wall_hist_) h.push_back({});
   nlist_.invalidate();
   return slot;

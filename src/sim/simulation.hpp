@@ -46,7 +46,9 @@ class Simulation {
   void set_domain(std::optional<Box> b) { domain_ = b; }
   void set_skin(double s) { nlist_.set_skin(s); }
   int add_wall(Wall w);
-  std::size_t add_particle(int species, double radius, Vec3 x, Vec3 v = {}, double density = -1);
+  // density < 0: the species' density; id < 0: the next free id.
+  std::size_t add_particle(int species, double radius, Vec3 x, Vec3 v = {}, double density = -1,
+                           std::int64_t id = -1);
 
   // Advancing.
   void step();

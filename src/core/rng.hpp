@@ -1,0 +1,27 @@
+#pragma once
+// Seeded random numbers with results that do not depend on the standard
+// library's distribution implementations: same scenario and seed, same run.
+#include <cmath>
+#include <cstdint>
+#include <random>
+
+namespace demix {
+
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : engine_(seed) {}
+  // Uniform in [0, 1) with 53 random bits.
+  double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  double uniform(double a, double b) { return a + (b - a) * uniform(); }
+  // Standard normal by Box-Muller (one value per call; simple and portable).
+  double normal() {
+    double u = uniform();
+    while (u <= 0) u = uniform();
+    return std::sqrt(-2 * std::log(u)) * std::cos(2 * 3.14159265358979323846 * uniform());
+  }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+}  // namespace demix

@@ -1,0 +1,207 @@
+#include "fill/insertion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+#include "core/error.hpp"
+#include "fmt/format.h"
+
+namespace demix {
+namespace {
+
+double volume_of(double d) { return std::numbers::pi / 6 * d * d * d; }
+
+// Share of the mixture's solid volume taken by each component.
+std::vector<double> volume_shares(const InsertSpec& spec, const MaterialTable& mat) {
+  std::vector<double> s;
+  for (const auto& c : spec.components) {
+    const double rho = mat.species(c.species).density;
+    s.push_back(spec.basis == FractionBasis::Mass ? c.fraction / rho : c.fraction * c.size.mean_volume());
+  }
+  const double total = std::accumulate(s.begin(), s.end(), 0.0);
+  for (double& x : s) x /= total;
+  return s;
+}
+
+void sort_largest_first(std::vector<PlannedParticle>& plan) {
+  std::stable_sort(plan.begin(), plan.end(),
+                   [](const PlannedParticle& a, const PlannedParticle& b) { return a.diameter > b.diameter; });
+}
+
+// Draw particles of one component until their total volume reaches `due`
+// (within half a particle); `due` keeps the remainder.
+void draw_volume(const InsertSpec& spec, int c, double& due, Rng& rng, std::vector<PlannedParticle>& out) {
+  for (;;) {
+    const double d = spec.components[c].size.sample(rng);
+    const double v = volume_of(d);
+    if (due < 0.5 * v) return;  // stopping here is closer to the target than adding
+    out.push_back({c, d});
+    due -= v;
+  }
+}
+
+}  // namespace
+
+std::vector<PlannedParticle> plan_particles(const InsertSpec& spec, const MaterialTable& mat, Rng& rng) {
+  std::vector<PlannedParticle> plan;
+  const std::vector<double> share = volume_shares(spec, mat);
+  const int nc = static_cast<int>(spec.components.size());
+  if (spec.target == InsertSpec::Target::Count) {
+    // Number of each component, rounded by largest remainder so they add up.
+    std::vector<double> w(nc);
+    for (int c = 0; c < nc; ++c) w[c] = share[c] / spec.components[c].size.mean_volume();
+    const double total = std::accumulate(w.begin(), w.end(), 0.0);
+    const auto n = static_cast<std::size_t>(std::llround(spec.amount));
+    std::vector<std::size_t> count(nc);
+    std::vector<std::pair<double, int>> rem;
+    std::size_t assigned = 0;
+    for (int c = 0; c < nc; ++c) {
+      const double exact = w[c] / total * static_cast<double>(n);
+      count[c] = static_cast<std::size_t>(std::floor(exact));
+      assigned += count[c];
+      rem.emplace_back(exact - std::floor(exact), c);
+    }
+    std::stable_sort(rem.begin(), rem.end(), [](auto& a, auto& b) { return a.first > b.first; });
+    for (std::size_t k = 0; assigned < n; ++k, ++assigned) ++count[rem[k % nc].second];
+    for (int c = 0; c < nc; ++c)
+      for (std::size_t k = 0; k < count[c]; ++k) plan.push_back({c, spec.components[c].size.sample(rng)});
+  } else {
+    double total_volume = 0;
+    if (spec.target == InsertSpec::Target::Mass) {
+      double mean_rho = 0;
+      for (int c = 0; c < nc; ++c) mean_rho += share[c] * mat.species(spec.components[c].species).density;
+      total_volume = spec.amount / mean_rho;
+    } else {
+      total_volume = spec.amount * spec.region.volume();
+    }
+    for (int c = 0; c < nc; ++c) {
+      double due = share[c] * total_volume;
+      draw_volume(spec, c, due, rng, plan);
+    }
+  }
+  sort_largest_first(plan);
+  return plan;
+}
+
+std::vector<PlannedParticle> plan_by_mass(const InsertSpec& spec, const MaterialTable& mat,
+                                          std::vector<double>& mass_due, Rng& rng) {
+  std::vector<PlannedParticle> plan;
+  for (int c = 0; c < static_cast<int>(spec.components.size()); ++c) {
+    const double rho = mat.species(spec.components[c].species).density;
+    double due = mass_due[c] / rho;
+    draw_volume(spec, c, due, rng, plan);
+    mass_due[c] = due * rho;
+  }
+  sort_largest_first(plan);
+  return plan;
+}
+
+InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vector<PlannedParticle> plan, Rng& rng,
+                             bool all_or_error, std::vector<PlannedParticle>* left_over) {
+  InsertResult res;
+  res.requested = plan.size();
+  if (plan.empty()) return res;
+  const Particles& p = sim.particles();
+
+  // Spatial hash over the region, holding nearby existing particles and new ones.
+  Vec3 lo, hi;
+  spec.region.bounds(lo, hi);
+  double rmax = 0;
+  for (const auto& q : plan) rmax = std::max(rmax, 0.5 * q.diameter);
+  const double reach = 2 * rmax + 1e-12;
+  std::vector<std::size_t> nearby;
+  double rmax_near = rmax;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    bool in = true;
+    for (int d = 0; d < 3; ++d)
+      in = in && p.x[i][d] > lo[d] - reach - p.radius[i] && p.x[i][d] < hi[d] + reach + p.radius[i];
+    if (in) {
+      nearby.push_back(i);
+      rmax_near = std::max(rmax_near, p.radius[i]);
+    }
+  }
+  const double cell = 2 * rmax_near;
+  const Vec3 glo = lo - Vec3{cell, cell, cell} * 2;
+  int dims[3];
+  for (int d = 0; d < 3; ++d) dims[d] = std::max(1, static_cast<int>((hi[d] - lo[d] + 4 * cell) / cell) + 1);
+  const double ncells = double(dims[0]) * dims[1] * dims[2];
+  if (ncells > 5e7)
+    throw RunError(fmt::format("insertion '{}': region is {:.3g} cells of the largest diameter; too large to fill",
+                               spec.name, ncells));
+  struct Placed {
+    Vec3 x;
+    double r;
+  };
+  std::vector<std::vector<Placed>> cells(static_cast<std::size_t>(ncells));
+  auto cell_of = [&](const Vec3& x, int out[3]) {
+    for (int d = 0; d < 3; ++d) out[d] = std::clamp(static_cast<int>((x[d] - glo[d]) / cell), 0, dims[d] - 1);
+  };
+  auto index = [&](int a, int b, int c) { return (std::size_t(c) * dims[1] + b) * dims[0] + a; };
+  auto add = [&](const Vec3& x, double r) {
+    int c[3];
+    cell_of(x, c);
+    cells[index(c[0], c[1], c[2])].push_back({x, r});
+  };
+  for (std::size_t i : nearby) add(p.x[i], p.radius[i]);
+
+  auto free_of_particles = [&](const Vec3& x, double r) {
+    int c[3];
+    cell_of(x, c);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int a = c[0] + dx, b = c[1] + dy, e = c[2] + dz;
+          if (a < 0 || b < 0 || e < 0 || a >= dims[0] || b >= dims[1] || e >= dims[2]) continue;
+          for (const Placed& q : cells[index(a, b, e)]) {
+            const double s = q.r + r;
+            if (norm2(q.x - x) < s * s) return false;
+          }
+        }
+    return true;
+  };
+  auto free_of_walls = [&](const Vec3& x, double r) {
+    for (const Wall& w : sim.walls()) {
+      if (!w.active) continue;
+      const Vec3 xl = w.to_local(x);
+      for (const Primitive& prim : w.primitives)
+        if (touch(prim, xl, r)) return false;
+    }
+    return true;
+  };
+
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    const PlannedParticle& q = plan[k];
+    const double r = 0.5 * q.diameter;
+    bool ok = false;
+    Vec3 x;
+    for (int t = 0; t < spec.attempts_per_particle && !ok; ++t) {
+      if (!spec.region.sample_centre(r, rng, x)) break;
+      ok = free_of_particles(x, r) && free_of_walls(x, r);
+    }
+    if (!ok) {
+      if (all_or_error)
+        throw RunError(fmt::format(
+            "insertion '{}': placed {} of {} particles, then found no free place for a {:.4g} m sphere in {} "
+            "tries; make the region larger, ask for fewer particles, or insert in several stages (random "
+            "sequential addition jams near a volume fraction of 0.3)",
+            spec.name, res.placed, plan.size(), q.diameter, spec.attempts_per_particle));
+      if (left_over) left_over->assign(plan.begin() + static_cast<std::ptrdiff_t>(k), plan.end());
+      break;
+    }
+    const int sp = spec.components[q.component].species;
+    sim.add_particle(sp, r, x, spec.velocity);
+    res.mass += sim.particles().mass.back();
+    add(x, r);
+    ++res.placed;
+  }
+  sim.particles_changed();
+  return res;
+}
+
+InsertResult insert(Simulation& sim, const InsertSpec& spec, Rng& rng) {
+  return place_particles(sim, spec, plan_particles(spec, sim.materials(), rng), rng, true);
+}
+
+}  // namespace demix

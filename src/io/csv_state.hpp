@@ -1,0 +1,18 @@
+#pragma once
+// Initial particle states from CSV: a header line naming the columns, then one
+// particle per line. Required columns: id,type,radius,density,x,y,z (SI units);
+// optional vx,vy,vz. This is the format of the shared dense-bed benchmark.
+#include <cstdint>
+#include <map>
+#include <string>
+
+#include "sim/simulation.hpp"
+
+namespace demix {
+
+// Adds the particles to `sim`; `species_of_type` maps the CSV type to a
+// species index. Returns the number read. Throws InputError with file:line.
+std::size_t read_particles_csv(const std::string& path, const std::map<std::int64_t, int>& species_of_type,
+                               Simulation& sim);
+
+}  // namespace demix

@@ -1,0 +1,195 @@
+#include "io/vtk_writer.hpp"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <numbers>
+#include <ostream>
+
+#include "io/atomic_file.hpp"
+
+namespace demix {
+namespace {
+
+// Base64 of a byte block preceded by its 8-byte length, as VTK's "binary"
+// format with header_type="UInt64" expects.
+void base64_block(std::ostream& out, const void* data, std::uint64_t bytes) {
+  static const char* tbl = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::vector<unsigned char> buf(8 + bytes);
+  std::memcpy(buf.data(), &bytes, 8);
+  if (bytes) std::memcpy(buf.data() + 8, data, bytes);
+  std::string s;
+  s.reserve((buf.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < buf.size(); i += 3) {
+    const unsigned v = (unsigned(buf[i]) << 16) | (i + 1 < buf.size() ? unsigned(buf[i + 1]) << 8 : 0u) |
+                       (i + 2 < buf.size() ? unsigned(buf[i + 2]) : 0u);
+    s += tbl[(v >> 18) & 63];
+    s += tbl[(v >> 12) & 63];
+    s += i + 1 < buf.size() ? tbl[(v >> 6) & 63] : '=';
+    s += i + 2 < buf.size() ? tbl[v & 63] : '=';
+  }
+  out << s;
+}
+
+template <class T>
+const char* vtk_type();
+template <> const char* vtk_type<double>() { return "Float64"; }
+template <> const char* vtk_type<std::int64_t>() { return "Int64"; }
+template <> const char* vtk_type<std::int32_t>() { return "Int32"; }
+template <> const char* vtk_type<std::uint8_t>() { return "UInt8"; }
+
+template <class T>
+void data_array(std::ostream& out, const char* name, int components, const std::vector<T>& v) {
+  out << "<DataArray type=\"" << vtk_type<T>() << "\" Name=\"" << name << "\" NumberOfComponents=\"" << components
+      << "\" format=\"binary\">\n";
+  base64_block(out, v.data(), v.size() * sizeof(T));
+  out << "\n</DataArray>\n";
+}
+
+std::vector<double> flatten(const std::vector<Vec3>& v) {
+  std::vector<double> out;
+  out.reserve(v.size() * 3);
+  for (const Vec3& a : v) {
+    out.push_back(a.x);
+    out.push_back(a.y);
+    out.push_back(a.z);
+  }
+  return out;
+}
+
+const char* kHeader = "<?xml version=\"1.0\"?>\n";
+
+}  // namespace
+
+void write_particles_vtu(const std::string& path, const Particles& p) {
+  write_atomically(path, [&](std::ostream& out) {
+    const std::size_t n = p.size();
+    out << kHeader
+        << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+        << "<UnstructuredGrid>\n<Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n";
+    out << "<PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
+    data_array(out, "id", 1, p.id);
+    std::vector<std::int32_t> sp(p.species.begin(), p.species.end());
+    data_array(out, "species", 1, sp);
+    data_array(out, "radius", 1, p.radius);
+    data_array(out, "mass", 1, p.mass);
+    data_array(out, "velocity", 3, flatten(p.v));
+    data_array(out, "angular_velocity", 3, flatten(p.omega));
+    data_array(out, "force", 3, flatten(p.force));
+    out << "</PointData>\n<Points>\n";
+    data_array(out, "Points", 3, flatten(p.x));
+    out << "</Points>\n<Cells>\n";
+    std::vector<std::int64_t> conn(n), offs(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      conn[i] = static_cast<std::int64_t>(i);
+      offs[i] = static_cast<std::int64_t>(i + 1);
+    }
+    data_array(out, "connectivity", 1, conn);
+    data_array(out, "offsets", 1, offs);
+    data_array(out, "types", 1, std::vector<std::uint8_t>(n, 1));  // VTK_VERTEX
+    out << "</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+  });
+}
+
+void tessellate(const Wall& w, int wall_index, double extent, Vec3 centre, Triangles& out) {
+  constexpr int kSeg = 48;
+  auto add_point = [&](const Vec3& local) {
+    out.points.push_back(w.to_world(local));
+    return static_cast<int>(out.points.size()) - 1;
+  };
+  auto quad = [&](int a, int b, int c, int d) {
+    out.tris.push_back({a, b, c});
+    out.tris.push_back({a, c, d});
+    out.wall.push_back(wall_index);
+    out.wall.push_back(wall_index);
+  };
+  auto rect = [&](Vec3 c, Vec3 u, Vec3 v, double hu, double hv) {
+    const int a = add_point(c - u * hu - v * hv), b = add_point(c + u * hu - v * hv);
+    const int d = add_point(c + u * hu + v * hv), e = add_point(c - u * hu + v * hv);
+    quad(a, b, d, e);
+  };
+  auto surface_of_revolution = [&](Vec3 base, Vec3 axis, double s0, double r0, double s1, double r1) {
+    const Vec3 e1 = any_perpendicular(axis), e2 = cross(axis, e1);
+    const int first = static_cast<int>(out.points.size());
+    for (int k = 0; k < kSeg; ++k) {
+      const double phi = 2 * std::numbers::pi * k / kSeg;
+      const Vec3 dir = e1 * std::cos(phi) + e2 * std::sin(phi);
+      add_point(base + axis * s0 + dir * r0);
+      add_point(base + axis * s1 + dir * r1);
+    }
+    for (int k = 0; k < kSeg; ++k) {
+      const int a = first + 2 * k, b = first + 2 * ((k + 1) % kSeg);
+      quad(a, b, b + 1, a + 1);
+    }
+  };
+  for (const Primitive& p : w.primitives) {
+    switch (p.kind) {
+      case PrimitiveKind::Plane: {
+        const Vec3 u = any_perpendicular(p.normal), v = cross(p.normal, u);
+        const Vec3 c = p.point + (centre - p.normal * dot(centre - p.point, p.normal) - p.point);
+        rect(c, u, v, extent, extent);
+        break;
+      }
+      case PrimitiveKind::Rectangle:
+      case PrimitiveKind::BoxFace: rect(p.point, p.u, p.v, p.half_u, p.half_v); break;
+      case PrimitiveKind::Disk: {
+        const Vec3 u = any_perpendicular(p.normal), v = cross(p.normal, u);
+        const int c = add_point(p.point);
+        const int first = static_cast<int>(out.points.size());
+        for (int k = 0; k < kSeg; ++k) {
+          const double phi = 2 * std::numbers::pi * k / kSeg;
+          add_point(p.point + (u * std::cos(phi) + v * std::sin(phi)) * p.radius);
+        }
+        for (int k = 0; k < kSeg; ++k) {
+          out.tris.push_back({c, first + k, first + (k + 1) % kSeg});
+          out.wall.push_back(wall_index);
+        }
+        break;
+      }
+      case PrimitiveKind::Cylinder: {
+        const double sc = dot(centre - p.point, p.normal);
+        const double s0 = std::max(p.s_min, sc - extent), s1 = std::min(p.s_max, sc + extent);
+        surface_of_revolution(p.point, p.normal, s0, p.radius, s1, p.radius);
+        break;
+      }
+      case PrimitiveKind::Cone: surface_of_revolution(p.point, p.normal, p.s0, p.r0, p.s1, p.r1); break;
+    }
+  }
+}
+
+void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, double extent, Vec3 centre) {
+  Triangles t;
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    if (walls[w].active) tessellate(walls[w], static_cast<int>(w), extent, centre, t);
+  write_atomically(path, [&](std::ostream& out) {
+    out << kHeader
+        << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+        << "<PolyData>\n<Piece NumberOfPoints=\"" << t.points.size() << "\" NumberOfPolys=\"" << t.tris.size()
+        << "\">\n<CellData Scalars=\"wall\">\n";
+    data_array(out, "wall", 1, std::vector<std::int32_t>(t.wall.begin(), t.wall.end()));
+    out << "</CellData>\n<Points>\n";
+    data_array(out, "Points", 3, flatten(t.points));
+    out << "</Points>\n<Polys>\n";
+    std::vector<std::int64_t> conn, offs;
+    for (const auto& tri : t.tris) {
+      for (int k : tri) conn.push_back(k);
+      offs.push_back(static_cast<std::int64_t>(conn.size()));
+    }
+    data_array(out, "connectivity", 1, conn);
+    data_array(out, "offsets", 1, offs);
+    out << "</Polys>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+  });
+}
+
+void write_pvd(const std::string& path, const std::vector<PvdEntry>& entries) {
+  write_atomically(path, [&](std::ostream& out) {
+    out << kHeader << "<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n<Collection>\n";
+    out.precision(12);
+    for (const auto& e : entries)
+      out << "<DataSet timestep=\"" << e.time << "\" part=\"" << e.part << "\" file=\"" << e.file << "\"/>\n";
+    out << "</Collection>\n</VTKFile>\n";
+  });
+}
+
+}  // namespace demix

@@ -1,0 +1,33 @@
+#pragma once
+// VTK XML output that ParaView opens: particles as UnstructuredGrid (.vtu)
+// with one vertex cell per particle, walls as PolyData (.vtp) triangles, and
+// .pvd collections that tie frames to simulated time. Data are inline binary
+// (base64, UInt64 headers), the compact form ParaView reads natively.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "sim/simulation.hpp"
+
+namespace demix {
+
+void write_particles_vtu(const std::string& path, const Particles& p);
+// `extent` sizes infinite planes and unbounded cylinders (half-size, m).
+void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, double extent, Vec3 centre);
+
+struct PvdEntry {
+  double time;
+  std::string file;  // relative to the .pvd
+  int part = 0;
+};
+void write_pvd(const std::string& path, const std::vector<PvdEntry>& entries);
+
+// Triangulated surface of a wall in world coordinates (for output only).
+struct Triangles {
+  std::vector<Vec3> points;
+  std::vector<std::array<int, 3>> tris;
+  std::vector<int> wall;  // wall index per triangle
+};
+void tessellate(const Wall& w, int wall_index, double extent, Vec3 centre, Triangles& out);
+
+}  // namespace demix

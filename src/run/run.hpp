@@ -1,0 +1,45 @@
+#pragma once
+// Running a scenario: build the simulation, then for each stage run its
+// actions, step until its end condition, pour, and write output on schedule.
+#include <string>
+#include <vector>
+
+#include "run/run_output.hpp"
+#include "scenario/scenario.hpp"
+
+namespace demix {
+
+struct RunOptions {
+  std::string out_dir;
+  int threads = 1;
+  bool progress = true;
+};
+
+struct RunReport {
+  std::vector<StageReport> stages;
+  std::vector<std::string> warnings;
+};
+
+// Builds the simulation of a scenario at time zero: materials, walls, initial
+// particles from CSV. Warnings (time step against the Rayleigh time, ...) are
+// appended to `warnings`.
+Simulation build_simulation(const Scenario& sc, std::vector<std::string>& warnings);
+
+// Time-step advice: the Rayleigh time of the smallest particle the scenario
+// can hold, and the warnings for the chosen step.
+struct TimeStepAdvice {
+  double rayleigh_time = 0;  // s (0 when unknown)
+  double fraction = 0;       // chosen step / Rayleigh time
+  std::vector<std::string> warnings;
+};
+// Steps above this share of the Rayleigh time draw a warning; 0.2 is the
+// fraction commonly recommended for Hertzian DEM (e.g. EDEM's default range
+// 20-40 %; study 004 ran at 5.2 %).
+constexpr double kSafeRayleighFraction = 0.2;
+TimeStepAdvice advise_time_step(const Scenario& sc, const Simulation& sim);
+
+// Runs all stages. Writes summary.json whether it succeeds or fails; on
+// failure rethrows after the summary says why.
+RunReport run_scenario(const Scenario& sc, const RunOptions& opt);
+
+}  // namespace demix

@@ -1,0 +1,108 @@
+#include "run/run_output.hpp"
+
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "fmt/format.h"
+#include "io/atomic_file.hpp"
+
+namespace demix {
+namespace fs = std::filesystem;
+
+RunOutput::RunOutput(const std::string& dir, bool vtk) : dir_(dir), vtk_(vtk) {
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "frames", ec);
+  if (ec) throw RunError(fmt::format("cannot create output folder '{}': {}", dir, ec.message()));
+  // Frames of an earlier run in the same folder would be mistaken for this one's.
+  for (const auto& e : fs::directory_iterator(fs::path(dir) / "frames")) fs::remove(e.path(), ec);
+  for (const char* f : {"particles.pvd", "walls.pvd", "timeseries.csv", "summary.json"}) fs::remove(fs::path(dir) / f, ec);
+}
+
+void RunOutput::write_frame(const Simulation& sim) {
+  if (!vtk_) return;
+  const std::string pname = fmt::format("frames/particles_{:06}.vtu", frame_);
+  const std::string wname = fmt::format("frames/walls_{:06}.vtp", frame_);
+  write_particles_vtu((fs::path(dir_) / pname).string(), sim.particles());
+  // Infinite planes and cylinders are drawn over the region the particles occupy.
+  Vec3 lo{1e300, 1e300, 1e300}, hi = -lo;
+  for (const Vec3& x : sim.particles().x)
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], x[d]);
+      hi[d] = std::max(hi[d], x[d]);
+    }
+  if (sim.particles().size() == 0) lo = hi = Vec3{};
+  const double extent = std::max(0.6 * norm(hi - lo), 0.05);
+  write_walls_vtp((fs::path(dir_) / wname).string(), sim.walls(), extent, (lo + hi) * 0.5);
+  particle_entries_.push_back({sim.time(), pname, 0});
+  wall_entries_.push_back({sim.time(), wname, 0});
+  write_pvd((fs::path(dir_) / "particles.pvd").string(), particle_entries_);
+  write_pvd((fs::path(dir_) / "walls.pvd").string(), wall_entries_);
+  ++frame_;
+}
+
+void RunOutput::open_timeseries(const Simulation& sim) {
+  ts_.open(fs::path(dir_) / "timeseries.csv");
+  if (!ts_) throw RunError(fmt::format("cannot write '{}/timeseries.csv'", dir_));
+  ts_ << "step,time_s,stage,particles,lost_particles,kinetic_energy_J,particle_contacts,wall_contacts,"
+         "coordination_number,max_overlap_ratio";
+  for (int s = 0; s < sim.materials().count(); ++s) {
+    species_names_.push_back(sim.materials().species(s).name);
+    ts_ << ",mean_z_" << species_names_.back() << "_m,count_" << species_names_.back();
+  }
+  for (const Wall& w : sim.walls()) ts_ << ",wall_" << w.name << "_fx_N,wall_" << w.name << "_fy_N,wall_" << w.name << "_fz_N";
+  ts_ << "\n";
+  ts_.flush();
+}
+
+void RunOutput::write_timeseries_row(const Simulation& sim, const std::string& stage) {
+  const Particles& p = sim.particles();
+  const StepStats& st = sim.stats();
+  const double n = static_cast<double>(p.size());
+  ts_ << fmt::format("{},{:.9g},{},{},{},{:.9g},{},{},{:.6g},{:.6g}", sim.step_count(), sim.time(), stage, p.size(),
+                     sim.lost_particles(), sim.kinetic_energy(), st.particle_contacts, st.wall_contacts,
+                     n > 0 ? 2.0 * double(st.particle_contacts) / n : 0.0, st.max_overlap_ratio);
+  std::vector<double> z(species_names_.size(), 0.0);
+  std::vector<long long> c(species_names_.size(), 0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    z[p.species[i]] += p.x[i].z;
+    ++c[p.species[i]];
+  }
+  for (std::size_t s = 0; s < z.size(); ++s) ts_ << fmt::format(",{:.9g},{}", c[s] ? z[s] / double(c[s]) : 0.0, c[s]);
+  for (const Wall& w : sim.walls()) ts_ << fmt::format(",{:.9g},{:.9g},{:.9g}", w.force.x, w.force.y, w.force.z);
+  ts_ << "\n";
+  ts_.flush();
+  if (!ts_) throw RunError(fmt::format("writing '{}/timeseries.csv' failed (disk full?)", dir_));
+}
+
+void RunOutput::write_summary(const std::string& scenario, const std::string& status, const std::string& error,
+                              const std::vector<StageReport>& stages, const std::vector<std::string>& warnings,
+                              const nlohmann::json& extra) {
+  nlohmann::json j;
+  j["scenario"] = scenario;
+  j["status"] = status;
+  if (!error.empty()) j["error"] = error;
+  j["stages"] = nlohmann::json::array();
+  long long steps = 0;
+  double sim_time = 0, wall = 0, psteps = 0;
+  for (const auto& s : stages) {
+    j["stages"].push_back({{"name", s.name},
+                           {"steps", s.steps},
+                           {"sim_time", s.sim_time},
+                           {"wall_seconds", s.wall_seconds},
+                           {"particle_steps_per_second", s.wall_seconds > 0 ? s.particle_steps / s.wall_seconds : 0.0},
+                           {"end_reason", s.end_reason}});
+    steps += s.steps;
+    sim_time += s.sim_time;
+    wall += s.wall_seconds;
+    psteps += s.particle_steps;
+  }
+  j["totals"] = {{"steps", steps},
+                 {"sim_time", sim_time},
+                 {"wall_seconds", wall},
+                 {"particle_steps_per_second", wall > 0 ? psteps / wall : 0.0}};
+  j["warnings"] = warnings;
+  for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
+  write_atomically((fs::path(dir_) / "summary.json").string(), [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+}
+
+}  // namespace demix

@@ -1,0 +1,53 @@
+#pragma once
+// Everything a run writes into its output folder:
+//   particles.pvd, walls.pvd      ParaView collections (open these)
+//   frames/particles_NNNNNN.vtu   particle frames
+//   frames/walls_NNNNNN.vtp       wall surfaces at the same instants
+//   timeseries.csv                global quantities over time (units in the header)
+//   summary.json                  per-stage steps, times and speeds; status
+// Frames and collections are written atomically, so an interrupted run leaves
+// only complete files; the CSV is flushed row by row.
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "io/vtk_writer.hpp"
+#include "sim/simulation.hpp"
+
+namespace demix {
+
+struct StageReport {
+  std::string name;
+  long long steps = 0;
+  double sim_time = 0;
+  double wall_seconds = 0;
+  double particle_steps = 0;  // sum over steps of the particle count
+  std::string end_reason;
+};
+
+class RunOutput {
+ public:
+  RunOutput(const std::string& dir, bool vtk);
+
+  void write_frame(const Simulation& sim);
+  void open_timeseries(const Simulation& sim);
+  void write_timeseries_row(const Simulation& sim, const std::string& stage);
+  void write_summary(const std::string& scenario, const std::string& status, const std::string& error,
+                     const std::vector<StageReport>& stages, const std::vector<std::string>& warnings,
+                     const nlohmann::json& extra);
+
+  const std::string& dir() const { return dir_; }
+  int frames() const { return frame_; }
+
+ private:
+  std::string dir_;
+  bool vtk_;
+  int frame_ = 0;
+  std::vector<PvdEntry> particle_entries_, wall_entries_;
+  std::ofstream ts_;
+  std::vector<std::string> species_names_;
+};
+
+}  // namespace demix

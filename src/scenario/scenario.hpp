@@ -1,0 +1,82 @@
+#pragma once
+// A scenario: the validated, typed form of one scenario file. Parsing checks
+// everything a file can get wrong before anything is built or run.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fill/insertion.hpp"
+#include "material/material_table.hpp"
+#include "sim/simulation.hpp"
+#include "walls/wall.hpp"
+
+namespace demix {
+
+struct StageEnd {
+  enum class Kind { Time, Steps, KineticEnergyBelow } kind = Kind::Time;
+  double time = 0;          // s, for Time
+  std::int64_t steps = 0;   // for Steps
+  double energy = 0;        // J, for KineticEnergyBelow
+  double min_time = 0;      // s: do not test the energy before this
+  double max_time = 0;      // s: give up (stage fails) after this; 0 = no limit
+};
+
+struct PourSpec {
+  InsertSpec insert;        // region, components, basis, velocity
+  double mass_rate = 0;     // kg/s
+  double total_mass = 0;    // kg; 0 = for the whole stage
+  double interval = 0.01;   // s between batches
+};
+
+struct StageAction {
+  enum class Kind { Insert, RemoveWall, SetMotion } kind = Kind::Insert;
+  InsertSpec insert;
+  std::string wall;
+  Motion motion;  // start_time is set when the action runs
+};
+
+struct StageConfig {
+  std::string name;
+  StageEnd end;
+  std::vector<StageAction> actions;  // run in order at the start of the stage
+  std::vector<PourSpec> pours;       // run during the stage
+  std::optional<double> frame_interval;
+};
+
+struct InitialState {
+  std::string csv_path;                // resolved against the scenario's folder
+  std::map<std::int64_t, int> species_of_type;
+};
+
+struct OutputConfig {
+  double frame_interval = 0;       // s; 0 = a frame at each stage end only
+  double timeseries_interval = 0;  // s; 0 = every 100 steps
+  bool vtk = true;
+};
+
+struct Scenario {
+  std::string file;
+  std::string name;
+  std::uint64_t seed = 1;
+  double time_step = 0;
+  Vec3 gravity{0, 0, -9.81};
+  std::optional<Box> domain;
+  double skin = 0;  // 0 = 0.4 x smallest particle radius at the first build
+  MaterialTable materials;
+  std::vector<Wall> walls;
+  std::optional<InitialState> initial;
+  std::vector<StageConfig> stages;
+  OutputConfig output;
+  std::vector<std::string> warnings;
+};
+
+// Parse and validate a scenario file; throws InputError with file:line:column.
+Scenario load_scenario(const std::string& path);
+Scenario parse_scenario(const std::string& text, const std::string& file_name);
+
+// Smallest particle radius the scenario can create (for time-step advice).
+double smallest_radius(const Scenario& s);
+
+}  // namespace demix

@@ -1,0 +1,196 @@
+#include "scenario/toml_reader.hpp"
+
+#include <sstream>
+
+#include "fmt/format.h"
+
+namespace demix {
+
+std::string describe(const toml::node& n) {
+  std::ostringstream s;
+  if (n.is_string()) {
+    s << '"' << n.as_string()->get() << '"';
+  } else if (n.is_table()) {
+    s << "a table";
+  } else if (n.is_array()) {
+    s << *n.as_array();
+  } else {
+    n.visit([&](auto&& v) { s << v; });
+  }
+  return s.str();
+}
+
+TomlReader::TomlReader(const toml::table& table, std::string path, std::string file)
+    : table_(table), path_(std::move(path)), file_(std::move(file)) {}
+
+std::string TomlReader::qualified(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+SourcePlace TomlReader::place(const std::string& key) const {
+  SourcePlace p;
+  p.file = file_;
+  p.key = key.empty() ? path_ : qualified(key);
+  const toml::node* n = key.empty() ? &table_ : table_.get(key);
+  if (n) {
+    p.line = static_cast<int>(n->source().begin.line);
+    p.column = static_cast<int>(n->source().begin.column);
+  } else {
+    p.line = static_cast<int>(table_.source().begin.line);
+    p.column = static_cast<int>(table_.source().begin.column);
+  }
+  return p;
+}
+
+void TomlReader::fail(const std::string& key, const std::string& message) const {
+  throw InputError(place(key), message);
+}
+
+void TomlReader::fail_here(const std::string& message) const { throw InputError(place(""), message); }
+
+const toml::node* TomlReader::node(const std::string& key) const {
+  read_.insert(key);
+  return table_.get(key);
+}
+
+const toml::node& TomlReader::get(const std::string& key) const {
+  const toml::node* n = node(key);
+  if (!n) fail(key, "is required but missing");
+  return *n;
+}
+
+void TomlReader::require(const std::string& key) const { (void)get(key); }
+
+double TomlReader::number(const std::string& key) const {
+  const toml::node& n = get(key);
+  if (!n.is_number()) fail(key, fmt::format("expected a number, found {}", describe(n)));
+  return *n.value<double>();
+}
+
+double TomlReader::number(const std::string& key, double fallback) const {
+  return has(key) ? number(key) : (read_.insert(key), fallback);
+}
+
+std::optional<double> TomlReader::maybe_number(const std::string& key) const {
+  if (!has(key)) return std::nullopt;
+  return number(key);
+}
+
+std::int64_t TomlReader::integer(const std::string& key, std::int64_t fallback) const {
+  if (!has(key)) return read_.insert(key), fallback;
+  const toml::node& n = get(key);
+  if (!n.is_integer()) fail(key, fmt::format("expected an integer, found {}", describe(n)));
+  return *n.value<std::int64_t>();
+}
+
+bool TomlReader::boolean(const std::string& key, bool fallback) const {
+  if (!has(key)) return read_.insert(key), fallback;
+  const toml::node& n = get(key);
+  if (!n.is_boolean()) fail(key, fmt::format("expected true or false, found {}", describe(n)));
+  return *n.value<bool>();
+}
+
+std::string TomlReader::string(const std::string& key) const {
+  const toml::node& n = get(key);
+  if (!n.is_string()) fail(key, fmt::format("expected a string, found {}", describe(n)));
+  return n.as_string()->get();
+}
+
+std::string TomlReader::string(const std::string& key, const std::string& fallback) const {
+  return has(key) ? string(key) : (read_.insert(key), fallback);
+}
+
+std::string TomlReader::choice(const std::string& key, const std::vector<std::string>& allowed,
+                               const std::string& fallback) const {
+  const std::string v = fallback.empty() ? string(key) : string(key, fallback);
+  for (const auto& a : allowed)
+    if (a == v) return v;
+  fail(key, fmt::format("\"{}\" is not valid; expected one of: {}", v, fmt::join(allowed, ", ")));
+  return v;
+}
+
+std::vector<double> TomlReader::numbers(const std::string& key) const {
+  const toml::node& n = get(key);
+  const toml::array* a = n.as_array();
+  if (!a) fail(key, fmt::format("expected an array of numbers, found {}", describe(n)));
+  std::vector<double> out;
+  for (const auto& e : *a) {
+    if (!e.is_number()) fail(key, fmt::format("expected an array of numbers, found element {}", describe(e)));
+    out.push_back(*e.value<double>());
+  }
+  return out;
+}
+
+std::vector<std::string> TomlReader::strings(const std::string& key) const {
+  const toml::node& n = get(key);
+  const toml::array* a = n.as_array();
+  if (!a) fail(key, fmt::format("expected an array of strings, found {}", describe(n)));
+  std::vector<std::string> out;
+  for (const auto& e : *a) {
+    if (!e.is_string()) fail(key, fmt::format("expected an array of strings, found element {}", describe(e)));
+    out.push_back(e.as_string()->get());
+  }
+  return out;
+}
+
+Vec3 TomlReader::vec3(const std::string& key) const {
+  const std::vector<double> v = numbers(key);
+  if (v.size() != 3) fail(key, fmt::format("expected three numbers [x, y, z], found {}", describe(get(key))));
+  return {v[0], v[1], v[2]};
+}
+
+Vec3 TomlReader::vec3(const std::string& key, Vec3 fallback) const {
+  return has(key) ? vec3(key) : (read_.insert(key), fallback);
+}
+
+std::optional<TomlReader> TomlReader::table(const std::string& key) const {
+  const toml::node* n = node(key);
+  if (!n) return std::nullopt;
+  if (!n->is_table()) fail(key, fmt::format("expected a table, found {}", describe(*n)));
+  return TomlReader(*n->as_table(), qualified(key), file_);
+}
+
+std::vector<TomlReader> TomlReader::tables(const std::string& key) const {
+  std::vector<TomlReader> out;
+  const toml::node* n = node(key);
+  if (!n) return out;
+  if (n->is_table()) {  // a single [key] where [[key]] was meant is accepted as one entry
+    out.emplace_back(*n->as_table(), qualified(key), file_);
+    return out;
+  }
+  const toml::array* a = n->as_array();
+  if (!a) fail(key, fmt::format("expected one or more tables ([[{}]]), found {}", key, describe(*n)));
+  int i = 0;
+  for (const auto& e : *a) {
+    if (!e.is_table()) fail(key, fmt::format("expected tables, found element {}", describe(e)));
+    out.emplace_back(*e.as_table(), fmt::format("{}[{}]", qualified(key), i++), file_);
+  }
+  return out;
+}
+
+void TomlReader::positive(const std::string& key, double v) const {
+  if (!(v > 0)) fail(key, fmt::format("must be positive, found {}", v));
+}
+
+void TomlReader::non_negative(const std::string& key, double v) const {
+  if (!(v >= 0)) fail(key, fmt::format("must be zero or positive, found {}", v));
+}
+
+void TomlReader::in_range(const std::string& key, double v, double lo, bool lo_open, double hi, bool hi_open) const {
+  const bool ok = (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  if (!ok)
+    fail(key, fmt::format("{} is outside the valid range {}{}, {}{}", v, lo_open ? "(" : "[", lo, hi,
+                          hi_open ? ")" : "]"));
+}
+
+void TomlReader::finish(const std::vector<std::string>& also_valid) const {
+  for (auto&& [k, v] : table_) {
+    const std::string key(k.str());
+    if (read_.count(key)) continue;
+    if (std::find(also_valid.begin(), also_valid.end(), key) != also_valid.end()) continue;
+    std::vector<std::string> valid(read_.begin(), read_.end());
+    for (const auto& a : also_valid) valid.push_back(a);
+    std::sort(valid.begin(), valid.end());
+    fail(key, fmt::format("unknown key (value {}); valid keys here are: {}", describe(v), fmt::join(valid, ", ")));
+  }
+}
+
+}  // namespace demix
