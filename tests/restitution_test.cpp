@@ -118,15 +118,18 @@ double linear_duration(double m_eff, double k, double e) {
   return std::sqrt(m_eff * (kPi * kPi + std::log(e) * std::log(e)) / k);
 }
 
-// Time-step errors. The engine evaluates the dashpot with the half-step
-// velocity of velocity Verlet and a contact starts inside a step, so the
-// rebound speed carries a first-order error c dt / t_c, with c about 0.35 for
-// these laws (it halves when dt halves); the tolerance is dt / t_c, 5e-5 with
-// 20000 steps per contact. A wrong damping constant, a wrong effective mass or a
-// clamped force shifts e by 1e-3 to 1e-1 and fails it. The duration is
-// interpolated at both ends; its error is below one step, tolerance 2 dt / t_c.
+// Time-step errors. Two first-order effects, both ~ dt / t_c: the engine
+// evaluates the dashpot with the half-step velocity of velocity Verlet (about
+// 0.35 dt / t_c here, halving with dt), and the unclamped linear dashpot force
+// jumps by g_n v at both ends of the contact, so whether the step that crosses
+// d = 0 carries it or not changes e by up to 2 |ln e| e dt / t_c <= 0.74 dt / t_c
+// (depends on where the crossing falls inside the step). The tolerance on e is
+// therefore 2 dt / t_c, 1e-4 with 20000 steps per contact. A wrong damping
+// constant, a wrong effective mass or a clamped force shifts e by 1e-3 to 1e-1
+// and fails it. The duration is interpolated at both ends; its error is below
+// one step, tolerance 2 dt / t_c.
 constexpr double kStepsPerContact = 20000;
-constexpr double kTolE = 1.0 / kStepsPerContact;
+constexpr double kTolE = 2.0 / kStepsPerContact;
 constexpr double kTolDuration = 2.0 / kStepsPerContact;
 
 TEST(LinearRestitution, StiffnessWallAndSpherePairsGiveInputRestitution) {

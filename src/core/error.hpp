@@ -22,10 +22,15 @@ class InputError : public std::runtime_error {
  private:
   static std::string format(const SourcePlace& p, const std::string& m) {
     std::string s = p.file;
-    if (p.line > 0) s += ":" + std::to_string(p.line) + ":" + std::to_string(p.column);
+    if (p.line > 0) {
+      s.append(":").append(std::to_string(p.line)).append(":").append(std::to_string(p.column));
+    }
     if (!s.empty()) s += ": ";
-    if (!p.key.empty()) s += "key '" + p.key + "': ";
-    return s + m;
+    if (!p.key.empty()) {
+      s.append("key '").append(p.key).append("': ");
+    }
+    s.append(m);
+    return s;
   }
   SourcePlace place_;
 };

@@ -237,6 +237,7 @@ RunReport run_scenario(const Scenario& sc, const RunOptions& opt) {
       extra["frames"] = out.frames();
       summary("running", "");
     }
+    out.write_final_state(sim);
     summary("ok", "");
   } catch (const std::exception& e) {
     summary("failed", e.what());

@@ -15,7 +15,7 @@ RunOutput::RunOutput(const std::string& dir, bool vtk) : dir_(dir), vtk_(vtk) {
   if (ec) throw RunError(fmt::format("cannot create output folder '{}': {}", dir, ec.message()));
   // Frames of an earlier run in the same folder would be mistaken for this one's.
   for (const auto& e : fs::directory_iterator(fs::path(dir) / "frames")) fs::remove(e.path(), ec);
-  for (const char* f : {"particles.pvd", "walls.pvd", "timeseries.csv", "summary.json"}) fs::remove(fs::path(dir) / f, ec);
+  for (const char* f : {"particles.pvd", "walls.pvd", "timeseries.csv", "summary.json", "final_state.csv"}) fs::remove(fs::path(dir) / f, ec);
 }
 
 void RunOutput::write_frame(const Simulation& sim) {
@@ -72,6 +72,20 @@ void RunOutput::write_timeseries_row(const Simulation& sim, const std::string& s
   ts_ << "\n";
   ts_.flush();
   if (!ts_) throw RunError(fmt::format("writing '{}/timeseries.csv' failed (disk full?)", dir_));
+}
+
+void RunOutput::write_final_state(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  write_atomically((fs::path(dir_) / "final_state.csv").string(), [&](std::ostream& out) {
+    out << "id,type,radius,density,x,y,z,vx,vy,vz\n";
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double rho = p.mass[i] / (4.0 / 3.0 * 3.14159265358979323846 * p.radius[i] * p.radius[i] * p.radius[i]);
+      // type = species index + 1, so [initial] species = { 1 = "<first species>", ... } reads it back.
+      out << fmt::format("{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", p.id[i],
+                         p.species[i] + 1, p.radius[i], rho, p.x[i].x, p.x[i].y, p.x[i].z, p.v[i].x, p.v[i].y,
+                         p.v[i].z);
+    }
+  });
 }
 
 void RunOutput::write_summary(const std::string& scenario, const std::string& status, const std::string& error,

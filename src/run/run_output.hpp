@@ -5,6 +5,7 @@
 //   frames/walls_NNNNNN.vtp       wall surfaces at the same instants
 //   timeseries.csv                global quantities over time (units in the header)
 //   summary.json                  per-stage steps, times and speeds; status
+//   final_state.csv               particles at the end, readable as an [initial] csv
 // Frames and collections are written atomically, so an interrupted run leaves
 // only complete files; the CSV is flushed row by row.
 #include <fstream>
@@ -34,6 +35,7 @@ class RunOutput {
   void write_frame(const Simulation& sim);
   void open_timeseries(const Simulation& sim);
   void write_timeseries_row(const Simulation& sim, const std::string& stage);
+  void write_final_state(const Simulation& sim);
   void write_summary(const std::string& scenario, const std::string& status, const std::string& error,
                      const std::vector<StageReport>& stages, const std::vector<std::string>& warnings,
                      const nlohmann::json& extra);

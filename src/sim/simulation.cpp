@@ -72,7 +72,7 @@ void Simulation::step() {
   time_ += dt_;
   ++step_;
   remove_escaped();
-  compute_forces();
+  compute_forces(dt_);
   // Second half: v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m.
   for (std::size_t i = 0; i < p.size(); ++i) {
     p.v[i] += p.force[i] * (half / p.mass[i]);
@@ -80,7 +80,7 @@ void Simulation::step() {
   }
 }
 
-void Simulation::compute_forces() {
+void Simulation::compute_forces(double history_dt) {
   refresh_wall_poses();
   Particles& p = particles_;
   if (nlist_.needs_rebuild(p)) nlist_.build(p);
@@ -89,17 +89,15 @@ void Simulation::compute_forces() {
     p.force[i] = gravity_ * p.mass[i];
     p.torque[i] = {};
   }
-  particle_forces();
-  wall_forces();
+  particle_forces(history_dt);
+  wall_forces(history_dt);
 }
 
-void Simulation::particle_forces() {
+void Simulation::particle_forces(double history_dt) {
   Particles& p = particles_;
   const auto& rs = nlist_.row_start();
   const auto& col = nlist_.col();
   auto& hist = nlist_.history();
-  const int nsp = materials_.count();
-  (void)nsp;
   for (std::size_t i = 0; i + 1 < rs.size(); ++i) {
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i];
@@ -127,7 +125,7 @@ void Simulation::particle_forces() {
       g.v_rel = p.v[i] - p.v[j] - cross(p.omega[i] * ri + p.omega[j] * rj, g.normal);
       g.omega_rel = p.omega[i] - p.omega[j];
       const PairParams& pp = materials_.pair(p.species[i], p.species[j]);
-      const ContactResult c = evaluate_contact(pp, g, hist[k], dt_);
+      const ContactResult c = evaluate_contact(pp, g, hist[k], history_dt);
       p.force[i] += c.force;
       p.force[j] -= c.force;
       p.torque[i] += c.torque_i;
@@ -138,7 +136,7 @@ void Simulation::particle_forces() {
   }
 }
 
-void Simulation::wall_forces() {
+void Simulation::wall_forces(double history_dt) {
   Particles& p = particles_;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
@@ -173,7 +171,7 @@ void Simulation::wall_forces() {
         g.v_rel = p.v[i] - cross(p.omega[i] * ri, g.normal) - vw;
         g.omega_rel = p.omega[i] - wall.pose.angular_velocity;
         const PairParams& pp = materials_.pair(p.species[i], wall.species);
-        const ContactResult c = evaluate_contact(pp, g, hist[i], dt_);
+        const ContactResult c = evaluate_contact(pp, g, hist[i], history_dt);
         p.force[i] += c.force;
         p.torque[i] += c.torque_i;
         wall.force -= c.force;

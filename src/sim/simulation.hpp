@@ -52,8 +52,10 @@ class Simulation {
 
   // Advancing.
   void step();
-  // Forces for the current state without moving anything (used at start).
-  void compute_forces();
+  // Forces for the current state without moving anything (at the start, or
+  // after particles were inserted). Contact histories are not advanced, so
+  // calling it again at the same instant changes nothing.
+  void compute_forces() { compute_forces(0.0); }
 
   // State.
   const Particles& particles() const { return particles_; }
@@ -79,10 +81,13 @@ class Simulation {
   void particles_changed();
 
  private:
+  // history_dt: the time over which tangential and rolling springs advance
+  // (dt inside a step, 0 when forces are only recomputed).
+  void compute_forces(double history_dt);
   void refresh_wall_poses();
   void remove_escaped();
-  void particle_forces();
-  void wall_forces();
+  void particle_forces(double history_dt);
+  void wall_forces(double history_dt);
 
   MaterialTable materials_;
   Particles particles_;

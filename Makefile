@@ -1,0 +1,40 @@
+# demix: the two commands a user needs are `make demo` and `make test`.
+BUILD ?= build
+JOBS ?= 2
+PY := /usr/bin/python3
+DEMO_OUT ?= out/demo
+
+.PHONY: deps build test validate demo bench clean
+
+deps:
+	@bash scripts/install_deps.sh
+
+build: deps
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
+	@cmake --build $(BUILD) -j $(JOBS)
+
+# Unit and verification tests (the fast default suite).
+test: build
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE validation
+
+# Longer validation runs (CTest label `validation`).
+validate: build
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L validation
+
+# A real example: Brazil-nut segregation in a vibrated cylinder (about two minutes).
+demo: build
+	@$(BUILD)/demix run examples/vibrated_bed/vibrated_bed.toml --out $(DEMO_OUT)
+	@$(PY) scripts/plot_heights.py $(DEMO_OUT)/timeseries.csv $(DEMO_OUT)/heights.png
+	@echo ""
+	@echo "demo results in $(DEMO_OUT)/:"
+	@echo "  particles.pvd, walls.pvd   open in ParaView (frames in $(DEMO_OUT)/frames/)"
+	@echo "  timeseries.csv             kinetic energy, contacts, mean heights per species, wall forces"
+	@echo "  summary.json               stages, steps, speeds"
+	@echo "  heights.png                mean height of large and small spheres over time"
+
+# The dense-bed benchmark of ../shared/bench (demix only).
+bench: build
+	@$(BUILD)/demix run bench/dense_bed.toml --out out/bench
+
+clean:
+	rm -rf $(BUILD) out

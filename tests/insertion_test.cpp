@@ -1,0 +1,175 @@
+// Filling: insertion without overlap up to a count, mass or volume fraction,
+// with the mixture's fractions honoured, never overlapping walls.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "fill/insertion.hpp"
+#include "neighbor/neighbor_list.hpp"
+#include "test_support.hpp"
+
+namespace demix {
+namespace {
+
+Simulation two_species_sim() {
+  Simulation sim;
+  sim.materials().add_species({"large", 2500, 1e7, 0.25});
+  sim.materials().add_species({"small", 2500, 1e7, 0.25});
+  sim.materials().add_species({"heavy", 7800, 1e7, 0.25});
+  sim.materials().finalize();
+  return sim;
+}
+
+InsertSpec binary_spec(InsertSpec::Target target, double amount) {
+  InsertSpec spec;
+  spec.name = "test";
+  spec.region.kind = Region::Kind::Box;
+  spec.region.lo = {0, 0, 0};
+  spec.region.hi = {0.06, 0.06, 0.06};
+  spec.components = {{0, SizeDistribution::single(0.006), 0.5}, {1, SizeDistribution::single(0.003), 0.5}};
+  spec.basis = FractionBasis::Mass;
+  spec.target = target;
+  spec.amount = amount;
+  return spec;
+}
+
+void expect_no_overlaps(const Simulation& sim) {
+  EXPECT_TRUE(brute_force_pairs(sim.particles(), -1e-15).empty()) << "inserted particles overlap";
+}
+
+double species_mass(const Simulation& sim, int s) {
+  double m = 0;
+  for (std::size_t i = 0; i < sim.particles().size(); ++i)
+    if (sim.particles().species[i] == s) m += sim.particles().mass[i];
+  return m;
+}
+
+TEST(Insertion, CountWithEqualMassFractions) {
+  Simulation sim = two_species_sim();
+  Rng rng(1);
+  const InsertResult r = insert(sim, binary_spec(InsertSpec::Target::Count, 900), rng);
+  EXPECT_EQ(r.placed, 900u);
+  EXPECT_EQ(sim.particles().size(), 900u);
+  // Equal masses of 6 and 3 mm spheres: 8 small per large, 100 + 800.
+  int large = 0;
+  for (int s : sim.particles().species) large += s == 0;
+  EXPECT_EQ(large, 100);
+  expect_no_overlaps(sim);
+  for (const Vec3& x : sim.particles().x)
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_GE(x[d], 0.0);
+      EXPECT_LE(x[d], 0.06);
+    }
+}
+
+TEST(Insertion, MassTargetIsMetWithinHalfAParticlePerComponent) {
+  Simulation sim = two_species_sim();
+  Rng rng(2);
+  const double target = 0.15;  // kg
+  insert(sim, binary_spec(InsertSpec::Target::Mass, target), rng);
+  const double m_large = 2500 * std::numbers::pi / 6 * std::pow(0.006, 3);
+  const double m_small = 2500 * std::numbers::pi / 6 * std::pow(0.003, 3);
+  EXPECT_NEAR(species_mass(sim, 0), 0.5 * target, 0.5 * m_large + 1e-12);
+  EXPECT_NEAR(species_mass(sim, 1), 0.5 * target, 0.5 * m_small + 1e-12);
+  expect_no_overlaps(sim);
+}
+
+TEST(Insertion, VolumeFractionTarget) {
+  Simulation sim = two_species_sim();
+  Rng rng(3);
+  const double phi = 0.2;
+  insert(sim, binary_spec(InsertSpec::Target::VolumeFraction, phi), rng);
+  double v = 0;
+  for (double r : sim.particles().radius) v += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double large_volume = std::numbers::pi / 6 * std::pow(0.006, 3);
+  EXPECT_NEAR(v, phi * std::pow(0.06, 3), large_volume);
+  expect_no_overlaps(sim);
+}
+
+TEST(Insertion, MassFractionsAcrossDensities) {
+  // 30 % by mass of a dense species: its mass share must be 0.3 although its
+  // particles are fewer.
+  Simulation sim = two_species_sim();
+  InsertSpec spec = binary_spec(InsertSpec::Target::Mass, 0.08);  // volume fraction about 0.12
+  spec.components = {{2, SizeDistribution::single(0.004), 0.3}, {1, SizeDistribution::single(0.004), 0.7}};
+  Rng rng(4);
+  insert(sim, spec, rng);
+  const double total = species_mass(sim, 1) + species_mass(sim, 2);
+  EXPECT_NEAR(species_mass(sim, 2) / total, 0.3, 0.005);
+}
+
+TEST(Insertion, AvoidsWallsAndLayersStack) {
+  Simulation sim = two_species_sim();
+  Wall baffle;
+  baffle.species = 0;
+  baffle.primitives.push_back(make_rectangle({0.03, 0.03, 0.03}, {0, 0, 1}, {1, 0, 0}, 0.02, 0.02));
+  sim.add_wall(baffle);
+  Rng rng(5);
+  InsertSpec a = binary_spec(InsertSpec::Target::Count, 300);
+  insert(sim, a, rng);
+  // A second layer into the same region must avoid the first.
+  InsertSpec b = binary_spec(InsertSpec::Target::Count, 300);
+  b.components = {{1, SizeDistribution::single(0.003), 1.0}};
+  insert(sim, b, rng);
+  EXPECT_EQ(sim.particles().size(), 600u);
+  expect_no_overlaps(sim);
+  for (std::size_t i = 0; i < sim.particles().size(); ++i)
+    EXPECT_FALSE(touch(baffle.primitives[0], sim.particles().x[i], sim.particles().radius[i]))
+        << "particle " << i << " overlaps the baffle";
+}
+
+TEST(Insertion, ImpossibleFillFailsWithAClearMessage) {
+  Simulation sim = two_species_sim();
+  InsertSpec spec = binary_spec(InsertSpec::Target::Count, 100000);
+  spec.attempts_per_particle = 200;
+  Rng rng(6);
+  try {
+    insert(sim, spec, rng);
+    FAIL() << "expected a RunError";
+  } catch (const RunError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("placed"), std::string::npos) << m;
+    EXPECT_NE(m.find("of 100000"), std::string::npos) << m;
+  }
+}
+
+TEST(Insertion, CylinderRegionKeepsParticlesInside) {
+  Simulation sim = two_species_sim();
+  InsertSpec spec = binary_spec(InsertSpec::Target::Count, 400);
+  spec.region.kind = Region::Kind::Cylinder;
+  spec.region.base = {0.1, 0.1, 0};
+  spec.region.axis = {0, 0, 1};
+  spec.region.radius = 0.04;
+  spec.region.height = 0.05;
+  Rng rng(7);
+  insert(sim, spec, rng);
+  for (std::size_t i = 0; i < sim.particles().size(); ++i) {
+    const Vec3 x = sim.particles().x[i];
+    const double r = sim.particles().radius[i];
+    EXPECT_LE(std::hypot(x.x - 0.1, x.y - 0.1), 0.04 - r + 1e-12);
+    EXPECT_GE(x.z, r - 1e-12);
+    EXPECT_LE(x.z, 0.05 - r + 1e-12);
+  }
+  expect_no_overlaps(sim);
+}
+
+TEST(Insertion, PouringByMassKeepsTheRemainder) {
+  Simulation sim = two_species_sim();
+  InsertSpec spec = binary_spec(InsertSpec::Target::Mass, 0);
+  std::vector<double> due = {0.01, 0.01};
+  Rng rng(8);
+  double placed = 0;
+  for (int batch = 0; batch < 5; ++batch) {
+    auto plan = plan_by_mass(spec, sim.materials(), due, rng);
+    placed += place_particles(sim, spec, plan, rng, true).mass;
+    due[0] += 0.01;
+    due[1] += 0.01;
+  }
+  // Five batches of 0.02 kg: what was placed plus what is still due is 0.1 kg.
+  EXPECT_NEAR(placed + due[0] + due[1] - 0.02, 0.1, 1e-9);
+}
+
+}  // namespace
+}  // namespace demix
