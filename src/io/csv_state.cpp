@@ -40,7 +40,10 @@ std::size_t read_particles_csv(const std::string& path, const std::map<std::int6
     if (!col.count(need))
       throw InputError({path, 1, 1, need},
                        fmt::format("header lacks column '{}'; required: id,type,radius,density,x,y,z", need));
-  const bool has_v = col.count("vx") && col.count("vy") && col.count("vz");
+  const int nv = int(col.count("vx")) + int(col.count("vy")) + int(col.count("vz"));
+  if (nv != 0 && nv != 3)
+    throw InputError({path, 1, 1, "vx"}, "give all three velocity columns vx,vy,vz or none");
+  const bool has_v = nv == 3;
   std::size_t n = 0;
   while (std::getline(in, line)) {
     ++lineno;

@@ -12,25 +12,34 @@
 namespace demix {
 namespace {
 
-// Smallest particle radius present or to be inserted, and its species.
-void smallest_particle(const Scenario& sc, const Simulation& sim, double& r, int& species) {
-  r = 0;
-  species = -1;
-  auto take = [&](double radius, int s) {
-    if (radius > 0 && (r == 0 || radius < r)) {
-      r = radius;
-      species = s;
-    }
+// The particle with the shortest Rayleigh time, among those present (with
+// their own densities, which a CSV may set) and those the stages will insert.
+struct Critical {
+  double time = 0, radius = 0;
+  int species = -1;
+};
+Critical shortest_rayleigh(const Scenario& sc, const Simulation& sim) {
+  Critical c;
+  auto take = [&](double radius, double density, int s) {
+    if (!(radius > 0) || !(density > 0)) return;
+    Species sp = sc.materials.species(s);
+    sp.density = density;
+    const double t = rayleigh_time(radius, sp);
+    if (c.species < 0 || t < c.time) c = {t, radius, s};
   };
   const Particles& p = sim.particles();
-  for (std::size_t i = 0; i < p.size(); ++i) take(p.radius[i], p.species[i]);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    take(p.radius[i], p.mass[i] / (4.0 / 3.0 * 3.14159265358979323846 * std::pow(p.radius[i], 3)), p.species[i]);
   for (const auto& st : sc.stages) {
     for (const auto& a : st.actions)
       if (a.kind == StageAction::Kind::Insert)
-        for (const auto& c : a.insert.components) take(c.size.smallest() / 2, c.species);
+        for (const auto& m : a.insert.components)
+          take(m.size.smallest() / 2, sc.materials.species(m.species).density, m.species);
     for (const auto& po : st.pours)
-      for (const auto& c : po.insert.components) take(c.size.smallest() / 2, c.species);
+      for (const auto& m : po.insert.components)
+        take(m.size.smallest() / 2, sc.materials.species(m.species).density, m.species);
   }
+  return c;
 }
 
 struct PourState {
@@ -69,10 +78,12 @@ void run_pour(Simulation& sim, const PourSpec& pour, PourState& ps, double stage
       ps.mass_due[q.component] += sim.materials().species(comp.species).density * 3.14159265358979323846 / 6 *
                                   q.diameter * q.diameter * q.diameter;
     }
-    if (warnings.empty() || warnings.back().find(spec.name) == std::string::npos)
+    if (warnings.empty() || warnings.back().find(spec.name) == std::string::npos) {
       warnings.push_back(fmt::format("pour '{}': the feed region could not take a whole batch at t = {:.4g} s; "
                                      "the rest is carried over (the achieved rate is below mass_rate)",
                                      spec.name, sim.time()));
+      std::fprintf(stderr, "warning: %s\n", warnings.back().c_str());
+    }
   }
   if (pour.total_mass > 0 && ps.poured >= pour.total_mass * (1 - 1e-9)) ps.done = true;
 }
@@ -97,17 +108,15 @@ Simulation build_simulation(const Scenario& sc, std::vector<std::string>& warnin
 
 TimeStepAdvice advise_time_step(const Scenario& sc, const Simulation& sim) {
   TimeStepAdvice a;
-  double r = 0;
-  int s = -1;
-  smallest_particle(sc, sim, r, s);
-  if (s < 0) return a;
-  a.rayleigh_time = rayleigh_time(r, sc.materials.species(s));
+  const Critical c = shortest_rayleigh(sc, sim);
+  if (c.species < 0) return a;
+  a.rayleigh_time = c.time;
   a.fraction = sc.time_step / a.rayleigh_time;
   if (a.fraction > kSafeRayleighFraction)
     a.warnings.push_back(fmt::format(
         "time_step {:.3g} s is {:.0f}% of the Rayleigh time {:.3g} s of the smallest particle (radius {:.3g} m, "
         "species \"{}\"); above {:.0f}% contacts may be unresolved: a step of {:.3g} s or less is suggested",
-        sc.time_step, 100 * a.fraction, a.rayleigh_time, r, sc.materials.species(s).name,
+        sc.time_step, 100 * a.fraction, a.rayleigh_time, c.radius, sc.materials.species(c.species).name,
         100 * kSafeRayleighFraction, kSafeRayleighFraction * a.rayleigh_time));
   return a;
 }
@@ -163,9 +172,16 @@ RunReport run_scenario(const Scenario& sc, const RunOptions& opt) {
           Wall& w = sim.walls()[sim.find_wall(a.wall)];
           if (a.kind == StageAction::Kind::RemoveWall) {
             w.active = false;
+          } else if (a.kind == StageAction::Kind::AddWall) {
+            w.active = true;
           } else {
+            // The new motion starts from where the old one left the wall.
+            w.bake_pose();
+            const Vec3 pivot = w.motion.pivot;
             w.motion = a.motion;
+            if (w.motion.type != MotionType::Rotation) w.motion.pivot = pivot;
             w.motion.start_time = sim.time();
+            w.pose = pose_at(w.motion, sim.time());
           }
         }
       }
@@ -185,7 +201,8 @@ RunReport run_scenario(const Scenario& sc, const RunOptions& opt) {
       long long k = 0;
       for (;;) {
         if (st.end.kind == StageEnd::Kind::KineticEnergyBelow) {
-          if (k >= min_steps && k % 100 == 0 && sim.kinetic_energy() < st.end.energy) {
+          // Never at step 0: freshly inserted particles are at rest.
+          if (k > 0 && k >= min_steps && k % 100 == 0 && sim.kinetic_energy() < st.end.energy) {
             rep.end_reason = fmt::format("kinetic energy {:.3g} J below {:.3g} J", sim.kinetic_energy(), st.end.energy);
             break;
           }

@@ -11,10 +11,11 @@ namespace fs = std::filesystem;
 
 RunOutput::RunOutput(const std::string& dir, bool vtk) : dir_(dir), vtk_(vtk) {
   std::error_code ec;
-  fs::create_directories(fs::path(dir) / "frames", ec);
+  fs::create_directories(vtk ? fs::path(dir) / "frames" : fs::path(dir), ec);
   if (ec) throw RunError(fmt::format("cannot create output folder '{}': {}", dir, ec.message()));
   // Frames of an earlier run in the same folder would be mistaken for this one's.
-  for (const auto& e : fs::directory_iterator(fs::path(dir) / "frames")) fs::remove(e.path(), ec);
+  if (fs::exists(fs::path(dir) / "frames"))
+    for (const auto& e : fs::directory_iterator(fs::path(dir) / "frames")) fs::remove(e.path(), ec);
   for (const char* f : {"particles.pvd", "walls.pvd", "timeseries.csv", "summary.json", "final_state.csv"}) fs::remove(fs::path(dir) / f, ec);
 }
 

@@ -86,7 +86,8 @@ SizeDistribution size(const TomlReader& t) {
   }
   double total = 0;
   for (double f : s.fractions) total += f;
-  if (s.kind != SizeDistribution::Kind::LogNormal && !(total > 0)) t.fail("fractions", "must not all be zero");
+  if (s.kind != SizeDistribution::Kind::LogNormal && !(total > 0))
+    t.fail(s.kind == SizeDistribution::Kind::Sieve ? "sieve" : "fractions", "the fractions must not all be zero");
   t.finish();
   return s;
 }
@@ -184,8 +185,10 @@ StageConfig stage(const TomlReader& t, const Scenario& s) {
   int k = 0;
   for (const auto& a : t.tables("action")) {
     StageAction act;
-    const int kinds = int(a.has("remove_wall")) + int(a.has("motion"));
-    if (kinds != 1) a.fail_here("an action has exactly one of 'remove_wall' = \"name\" or 'motion' = { wall = ..., type = ... }");
+    const int kinds = int(a.has("remove_wall")) + int(a.has("add_wall")) + int(a.has("motion"));
+    if (kinds != 1)
+      a.fail_here("an action has exactly one of 'remove_wall' = \"name\", 'add_wall' = \"name\" or "
+                  "'motion' = { wall = ..., type = ... }");
     auto find_wall = [&](const TomlReader& r, const std::string& key) {
       const std::string name = r.string(key);
       for (const auto& w : s.walls)
@@ -196,6 +199,9 @@ StageConfig stage(const TomlReader& t, const Scenario& s) {
     if (a.has("remove_wall")) {
       act.kind = StageAction::Kind::RemoveWall;
       act.wall = find_wall(a, "remove_wall");
+    } else if (a.has("add_wall")) {
+      act.kind = StageAction::Kind::AddWall;
+      act.wall = find_wall(a, "add_wall");
     } else {
       act.kind = StageAction::Kind::SetMotion;
       auto mt = *a.table("motion");
@@ -229,6 +235,7 @@ StageConfig stage(const TomlReader& t, const Scenario& s) {
     pour.interval = p.number("interval", 0.01);
     p.positive("interval", pour.interval);
     pour.insert.attempts_per_particle = static_cast<int>(p.integer("attempts", 200));
+    p.positive("attempts", pour.insert.attempts_per_particle);
     p.finish();
     st.pours.push_back(pour);
   }

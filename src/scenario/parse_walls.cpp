@@ -19,8 +19,9 @@ int species_ref(const TomlReader& t, const std::string& key, const MaterialTable
   return i;
 }
 
+// A direction: required when there is no sensible default (fallback zero).
 static Vec3 unit(const TomlReader& t, const std::string& key, Vec3 fallback) {
-  const Vec3 v = t.vec3(key, fallback);
+  const Vec3 v = norm(fallback) == 0 ? t.vec3(key) : t.vec3(key, fallback);
   if (norm(v) == 0) t.fail(key, "must be a non-zero vector");
   return normalized(v);
 }

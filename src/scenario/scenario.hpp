@@ -20,7 +20,7 @@ struct StageEnd {
   std::int64_t steps = 0;   // for Steps
   double energy = 0;        // J, for KineticEnergyBelow
   double min_time = 0;      // s: do not test the energy before this
-  double max_time = 0;      // s: give up (stage fails) after this; 0 = no limit
+  double max_time = 0;      // s: required; the stage fails if the energy is still higher then
 };
 
 struct PourSpec {
@@ -31,7 +31,7 @@ struct PourSpec {
 };
 
 struct StageAction {
-  enum class Kind { Insert, RemoveWall, SetMotion } kind = Kind::Insert;
+  enum class Kind { Insert, RemoveWall, AddWall, SetMotion } kind = Kind::Insert;
   InsertSpec insert;
   std::string wall;
   Motion motion;  // start_time is set when the action runs

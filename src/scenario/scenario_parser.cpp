@@ -37,6 +37,12 @@ PairInput pair_input(const TomlReader& t, PairInput base) {
   t.non_negative("collision_time", p.collision_time);
   p.tangential_stiffness_ratio = t.number("tangential_stiffness_ratio", p.tangential_stiffness_ratio);
   t.non_negative("tangential_stiffness_ratio", p.tangential_stiffness_ratio);
+  // A pair that sets one way of giving the linear stiffness replaces the other it inherited.
+  if (t.has("stiffness") && !t.has("collision_time")) p.collision_time = 0;
+  if (t.has("collision_time") && !t.has("stiffness")) p.stiffness = 0;
+  if (p.law == NormalLaw::HertzMindlin)
+    for (const char* k : {"stiffness", "collision_time", "tangential_stiffness_ratio"})
+      if (t.has(k)) t.fail(k, "applies to law = \"linear\" only; Hertz-Mindlin stiffness follows from the species' moduli");
   if (p.law == NormalLaw::Linear && (p.stiffness > 0) == (p.collision_time > 0))
     t.fail_here("the linear law needs exactly one of 'stiffness' (N/m) or 'collision_time' (s)");
   if (p.rolling_friction > 0 && p.rolling == RollingLaw::None && t.has("rolling_friction"))

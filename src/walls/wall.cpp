@@ -102,6 +102,17 @@ Vec3 Wall::to_world(const Vec3& p) const {
   return c + pose.displacement + dir_to_world(p - c);
 }
 
+void Wall::bake_pose() {
+  for (Primitive& p : primitives) {
+    p.point = to_world(p.point);
+    p.normal = dir_to_world(p.normal);
+    p.u = dir_to_world(p.u);
+    p.v = dir_to_world(p.v);
+  }
+  motion.pivot = motion.pivot + pose.displacement;
+  pose = Pose{};
+}
+
 Vec3 Wall::velocity_at(const Vec3& p) const {
   return pose.velocity + cross(pose.angular_velocity, p - reference_point()) + pose.surface_velocity;
 }

@@ -58,6 +58,10 @@ struct Wall {
   Vec3 dir_to_world(const Vec3& d) const;
   Vec3 to_world(const Vec3& p) const;
   Vec3 reference_point() const { return motion.pivot + pose.displacement; }
+  // Make the current pose the wall's geometry (primitives moved into place,
+  // pivot moved with the displacement, pose reset), so a new motion starts
+  // from where the wall is now.
+  void bake_pose();
   // Velocity of the wall material at world point p (plus conveyor speed).
   Vec3 velocity_at(const Vec3& p) const;
 };
