@@ -13,6 +13,21 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def moving_average(t, y, window=0.2):
+    """Centred moving average over `window` seconds: smooths the in-cycle
+    oscillation of a vibrated bed so the drift shows."""
+    out, lo, hi, acc = [], 0, 0, 0.0
+    for i, ti in enumerate(t):
+        while hi < len(t) and t[hi] <= ti + window / 2:
+            acc += y[hi]
+            hi += 1
+        while t[lo] < ti - window / 2:
+            acc -= y[lo]
+            lo += 1
+        out.append(acc / (hi - lo))
+    return out
+
+
 def main(src, dst):
     with open(src, newline="") as f:
         rows = list(csv.DictReader(f))
@@ -27,9 +42,11 @@ def main(src, dst):
     t = [float(r["time_s"]) for r in rows]
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(7, 6), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     heights = {}
-    for s in species:
+    for k, s in enumerate(species):
         heights[s] = [float(r[f"mean_z_{s}_m"]) * 1000 for r in rows]
-        ax.plot(t, heights[s], label=s)
+        colour = f"C{k}"
+        ax.plot(t, heights[s], color=colour, lw=0.5, alpha=0.45)
+        ax.plot(t, moving_average(t, heights[s]), color=colour, lw=2, label=f"{s} (0.2 s mean)")
     # Shade the stages so the vibration start is visible.
     stages = []
     for r, tt in zip(rows, t):
@@ -40,13 +57,16 @@ def main(src, dst):
         if k % 2:
             ax.axvspan(a, b, color="0.93", zorder=0)
             bx.axvspan(a, b, color="0.93", zorder=0)
-        ax.text((a + b) / 2, 1.01, name, transform=ax.get_xaxis_transform(), ha="center", fontsize=8)
+        # Short stages are labelled higher up so their names do not collide.
+        y = 1.01 if (b - a) > 0.08 * (t[-1] - t[0]) else 1.01 + 0.05 * (k % 2 + 1)
+        ax.text((a + b) / 2, y, name, transform=ax.get_xaxis_transform(), ha="center", fontsize=8)
     ax.set_ylabel("mean height (mm)")
     ax.legend()
     if len(species) >= 2:
         hl, hs = heights[species[0]], heights[species[1]]
         dsv = [2 * (a - b) / (a + b) if a + b > 0 else 0 for a, b in zip(hl, hs)]
-        bx.plot(t, dsv, color="k")
+        bx.plot(t, dsv, color="k", lw=0.5, alpha=0.45)
+        bx.plot(t, moving_average(t, dsv), color="k", lw=2)
         bx.set_ylabel(f"D_sv ({species[0]} vs {species[1]})")
     bx.set_xlabel("time (s)")
     fig.tight_layout()

@@ -401,7 +401,7 @@ TEST(ScenarioParse, GammaConvertsToAmplitude) {
   const Motion& m = s.walls[0].motion;
   EXPECT_EQ(m.type, MotionType::Vibration);
   EXPECT_NEAR(m.amplitude, expected, 1e-15);
-  EXPECT_NEAR(m.amplitude, 3.3124e-3, 1e-7);
+  EXPECT_NEAR(m.amplitude, 3.3132e-3, 1e-7);  // 3 * 9.81 / (4 pi^2 225)
   EXPECT_DOUBLE_EQ(m.frequency, 15.0);
   EXPECT_DOUBLE_EQ(m.axis.z, 1.0);  // direction is normalized
   // The same in a stage action, with its own g.

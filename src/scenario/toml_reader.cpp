@@ -153,7 +153,7 @@ std::vector<TomlReader> TomlReader::tables(const std::string& key) const {
   const toml::node* n = node(key);
   if (!n) return out;
   if (n->is_table()) {  // a single [key] where [[key]] was meant is accepted as one entry
-    out.emplace_back(*n->as_table(), qualified(key), file_);
+    out.emplace_back(*n->as_table(), qualified(key) + "[0]", file_);
     return out;
   }
   const toml::array* a = n->as_array();

@@ -1,0 +1,319 @@
+// The demix command line, end to end: `demix check` accepts the shipped
+// scenarios and rejects a bad one with exit code 2 and file:line; `demix run`
+// is reproducible for a given seed, reports a failed run in summary.json with
+// exit code 1 and leaves no temporary files, and describes each stage of a
+// successful run in summary.json.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kBinary = DEMIX_BINARY;
+const std::string kSource = DEMIX_SOURCE_DIR;
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  ASSERT_TRUE(out.good()) << "cannot write " << p;
+}
+
+// Runs `demix <args>` with stdout and stderr captured; returns the exit code
+// (-1 when the process did not exit normally).
+int demix(const std::string& args, const fs::path& log, std::string* output = nullptr) {
+  const std::string cmd = quote(kBinary) + " " + args + " > " + quote(log.string()) + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  if (output) *output = read_file(log);
+  if (status == -1 || !WIFEXITED(status)) return -1;
+  return WEXITSTATUS(status);
+}
+
+std::vector<fs::path> tmp_files(const fs::path& dir) {
+  std::vector<fs::path> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().extension() == ".tmp") out.push_back(e.path());
+  return out;
+}
+
+// A few dozen particles in an open box, two stages of 200 steps.
+std::string tiny_scenario(int seed, int count = 40, int attempts = 5000) {
+  return "[simulation]\n"
+         "name = \"tiny\"\n"
+         "time_step = 2e-5\n"
+         "seed = " + std::to_string(seed) + "\n"
+         "\n"
+         "[[species]]\n"
+         "name = \"glass\"\n"
+         "density = 2500.0\n"
+         "youngs_modulus = 5e6\n"
+         "poisson_ratio = 0.25\n"
+         "\n"
+         "[contact]\n"
+         "restitution = 0.5\n"
+         "friction = 0.5\n"
+         "\n"
+         "[[wall]]\n"
+         "name = \"box\"\n"
+         "species = \"glass\"\n"
+         "type = \"box\"\n"
+         "min = [0.0, 0.0, 0.0]\n"
+         "max = [0.02, 0.02, 0.04]\n"
+         "open = [\"+z\"]\n"
+         "\n"
+         "[output]\n"
+         "timeseries_interval = 0.001\n"
+         "frame_interval = 0.002\n"
+         "\n"
+         "[[stage]]\n"
+         "name = \"fill\"\n"
+         "end = { steps = 200 }\n"
+         "[[stage.insert]]\n"
+         "region = { box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.04] } }\n"
+         "count = " + std::to_string(count) + "\n"
+         "attempts = " + std::to_string(attempts) + "\n"
+         "[[stage.insert.component]]\n"
+         "species = \"glass\"\n"
+         "diameter = 0.003\n"
+         "\n"
+         "[[stage]]\n"
+         "name = \"settle\"\n"
+         "end = { steps = 200 }\n";
+}
+
+class ScenarioRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tmpl = (fs::path(::testing::TempDir()) / "demix_run_test_XXXXXX").string();
+    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr) << "mkdtemp failed for " << tmpl;
+    dir_ = tmpl;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    if (!HasFailure()) fs::remove_all(dir_, ec);
+    else std::fprintf(stderr, "kept %s for inspection\n", dir_.c_str());
+  }
+  fs::path dir_;
+};
+
+TEST_F(ScenarioRun, CheckAcceptsTheBenchmarkScenario) {
+  const fs::path scenario = fs::path(kSource) / "bench" / "dense_bed.toml";
+  const fs::path csv = (fs::path(kSource) / "bench" / "../../shared/bench/bed.csv").lexically_normal();
+  if (!fs::exists(csv)) GTEST_SKIP() << "the benchmark's initial state " << csv << " is not there (it lives in "
+                                     << "the shared benchmark folder next to the repository)";
+  std::string out;
+  EXPECT_EQ(demix("check " + quote(scenario.string()), dir_ / "log", &out), 0) << out;
+  EXPECT_NE(out.find("valid"), std::string::npos) << out;
+  EXPECT_NE(out.find("initial particles: 20000"), std::string::npos) << out;
+}
+
+TEST_F(ScenarioRun, CheckAcceptsTheVibratedBedExample) {
+  const fs::path scenario = fs::path(kSource) / "examples" / "vibrated_bed" / "vibrated_bed.toml";
+  ASSERT_TRUE(fs::exists(scenario)) << scenario;
+  std::string out;
+  EXPECT_EQ(demix("check " + quote(scenario.string()), dir_ / "log", &out), 0) << out;
+  EXPECT_NE(out.find("valid"), std::string::npos) << out;
+  EXPECT_NE(out.find("stages: fill settle vibrate"), std::string::npos) << out;
+}
+
+TEST_F(ScenarioRun, BadFileExitsTwoAndSaysFileAndLine) {
+  std::string text = tiny_scenario(1);
+  const std::string typo = "restitutoin = 0.5\n";
+  text.insert(text.find("friction = 0.5\n"), typo);
+  int line = 1;
+  for (std::size_t i = 0; i < text.find(typo); ++i) line += text[i] == '\n';
+  const fs::path file = dir_ / "bad.toml";
+  write_file(file, text);
+  const std::string where = file.string() + ":" + std::to_string(line) + ":";
+
+  std::string out;
+  EXPECT_EQ(demix("check " + quote(file.string()), dir_ / "log", &out), 2) << out;
+  EXPECT_NE(out.find(where), std::string::npos) << "expected '" << where << "' in:\n" << out;
+  EXPECT_NE(out.find("contact.restitutoin"), std::string::npos) << out;
+
+  // `run` rejects it the same way, before writing anything.
+  EXPECT_EQ(demix("run " + quote(file.string()) + " --out " + quote((dir_ / "out").string()) + " --quiet",
+                  dir_ / "log", &out),
+            2)
+      << out;
+  EXPECT_NE(out.find(where), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "summary.json"));
+
+  // A file that does not exist is an input error too.
+  EXPECT_EQ(demix("check " + quote((dir_ / "none.toml").string()), dir_ / "log", &out), 2) << out;
+}
+
+TEST_F(ScenarioRun, SameSeedGivesByteIdenticalTimeseries) {
+  write_file(dir_ / "tiny.toml", tiny_scenario(7));
+  write_file(dir_ / "other_seed.toml", tiny_scenario(8));
+  std::string out;
+  for (const char* o : {"a", "b"})
+    ASSERT_EQ(demix("run " + quote((dir_ / "tiny.toml").string()) + " --out " + quote((dir_ / o).string()) +
+                        " --quiet",
+                    dir_ / "log", &out),
+              0)
+        << out;
+  ASSERT_EQ(demix("run " + quote((dir_ / "other_seed.toml").string()) + " --out " + quote((dir_ / "c").string()) +
+                      " --quiet",
+                  dir_ / "log", &out),
+            0)
+      << out;
+  const std::string a = read_file(dir_ / "a" / "timeseries.csv");
+  const std::string b = read_file(dir_ / "b" / "timeseries.csv");
+  const std::string c = read_file(dir_ / "c" / "timeseries.csv");
+  // The run did something: a header, the first row, one row per ms of 8 ms,
+  // 40 particles that move.
+  std::vector<std::string> rows;
+  std::istringstream in(a);
+  for (std::string l; std::getline(in, l);) rows.push_back(l);
+  ASSERT_GE(rows.size(), 9u) << a;
+  EXPECT_NE(rows.back().find(",settle,40,"), std::string::npos) << rows.back();
+  EXPECT_EQ(a, b) << "two runs with the same seed differ";
+  // And the comparison can tell runs apart: another seed places the particles elsewhere.
+  EXPECT_NE(a, c) << "runs with seeds 7 and 8 gave the same time series";
+  // The frames agree too.
+  const std::string last = "frames/particles_000004.vtu";
+  ASSERT_TRUE(fs::exists(dir_ / "a" / last));
+  EXPECT_EQ(read_file(dir_ / "a" / last), read_file(dir_ / "b" / last));
+}
+
+TEST_F(ScenarioRun, FailedRunExitsOneAndSaysWhyInTheSummary) {
+  // 100,000 spheres of 3 mm do not fit into 16 cm^3.
+  write_file(dir_ / "overfull.toml", tiny_scenario(1, 100000, 50));
+  std::string out;
+  EXPECT_EQ(demix("run " + quote((dir_ / "overfull.toml").string()) + " --out " + quote((dir_ / "out").string()) +
+                      " --quiet",
+                  dir_ / "log", &out),
+            1)
+      << out;
+  EXPECT_NE(out.find("error:"), std::string::npos) << out;
+  const fs::path summary = dir_ / "out" / "summary.json";
+  ASSERT_TRUE(fs::exists(summary)) << "no summary.json after a failed run; output:\n" << out;
+  nlohmann::json j;
+  ASSERT_NO_THROW(j = nlohmann::json::parse(read_file(summary))) << read_file(summary);
+  EXPECT_EQ(j.value("status", ""), "failed") << j.dump(2);
+  ASSERT_TRUE(j.contains("error") && j["error"].is_string()) << j.dump(2);
+  const std::string error = j["error"];
+  EXPECT_NE(error.find("fill.insert[0]"), std::string::npos) << error;
+  EXPECT_NE(error.find("100000"), std::string::npos) << error;
+  EXPECT_TRUE(j.contains("stages") && j["stages"].is_array()) << j.dump(2);
+  const std::vector<fs::path> tmps = tmp_files(dir_ / "out");
+  EXPECT_TRUE(tmps.empty()) << "left behind: " << (tmps.empty() ? "" : tmps.front().string());
+}
+
+TEST_F(ScenarioRun, CsvErrorExitsTwoAndSaysCsvLine) {
+  // The CSV's third data row (line 4) has a type that [initial] does not map.
+  write_file(dir_ / "bed.csv",
+             "id,type,radius,density,x,y,z\n"
+             "1,1,0.0015,2500.0,0.005,0.005,0.005\n"
+             "2,1,0.0015,2500.0,0.010,0.005,0.005\n"
+             "3,3,0.0015,2500.0,0.015,0.005,0.005\n");
+  std::string text = tiny_scenario(1);
+  text.insert(text.find("[output]"), "[initial]\ncsv = \"bed.csv\"\nspecies = { 1 = \"glass\" }\n\n");
+  write_file(dir_ / "from_csv.toml", text);
+  std::string out;
+  EXPECT_EQ(demix("check " + quote((dir_ / "from_csv.toml").string()), dir_ / "log", &out), 2) << out;
+  EXPECT_NE(out.find("bed.csv:4:"), std::string::npos) << out;
+  // With the type mapped, the same file is valid.
+  text.replace(text.find("{ 1 = \"glass\" }"), 15, "{ 1 = \"glass\", 3 = \"glass\" }");
+  write_file(dir_ / "from_csv.toml", text);
+  EXPECT_EQ(demix("check " + quote((dir_ / "from_csv.toml").string()), dir_ / "log", &out), 0) << out;
+  EXPECT_NE(out.find("initial particles: 3"), std::string::npos) << out;
+}
+
+TEST_F(ScenarioRun, MaxTimeReachedFailsTheRunAfterTheStagesBefore) {
+  std::string text = tiny_scenario(1);
+  text.replace(text.find("end = { steps = 200 }\n", text.find("name = \"settle\"")), 22,
+               "end = { kinetic_energy_below = 1e-30, max_time = 0.002 }\n");
+  write_file(dir_ / "never_still.toml", text);
+  std::string out;
+  EXPECT_EQ(demix("run " + quote((dir_ / "never_still.toml").string()) + " --out " +
+                      quote((dir_ / "out").string()) + " --quiet",
+                  dir_ / "log", &out),
+            1)
+      << out;
+  nlohmann::json j;
+  ASSERT_NO_THROW(j = nlohmann::json::parse(read_file(dir_ / "out" / "summary.json")));
+  EXPECT_EQ(j.value("status", ""), "failed") << j.dump(2);
+  EXPECT_NE(j.value("error", "").find("max_time"), std::string::npos) << j.dump(2);
+  // The stage that finished is still reported.
+  ASSERT_TRUE(j["stages"].is_array()) << j.dump(2);
+  ASSERT_EQ(j["stages"].size(), 1u) << j.dump(2);
+  EXPECT_EQ(j["stages"][0].value("name", ""), "fill");
+  EXPECT_TRUE(tmp_files(dir_ / "out").empty());
+}
+
+TEST_F(ScenarioRun, UnwritableOutputFolderExitsOne) {
+  write_file(dir_ / "tiny.toml", tiny_scenario(1));
+  write_file(dir_ / "a_file", "not a folder\n");
+  std::string out;
+  EXPECT_EQ(demix("run " + quote((dir_ / "tiny.toml").string()) + " --out " +
+                      quote((dir_ / "a_file" / "out").string()) + " --quiet",
+                  dir_ / "log", &out),
+            1)
+      << out;
+  EXPECT_NE(out.find("error:"), std::string::npos) << out;
+}
+
+TEST_F(ScenarioRun, SummaryListsEachStage) {
+  write_file(dir_ / "tiny.toml", tiny_scenario(3));
+  std::string out;
+  ASSERT_EQ(demix("run " + quote((dir_ / "tiny.toml").string()) + " --out " + quote((dir_ / "out").string()) +
+                      " --quiet",
+                  dir_ / "log", &out),
+            0)
+      << out;
+  nlohmann::json j;
+  ASSERT_NO_THROW(j = nlohmann::json::parse(read_file(dir_ / "out" / "summary.json")));
+  EXPECT_EQ(j.value("status", ""), "ok") << j.dump(2);
+  EXPECT_FALSE(j.contains("error")) << j.dump(2);
+  ASSERT_TRUE(j.contains("stages") && j["stages"].is_array()) << j.dump(2);
+  ASSERT_EQ(j["stages"].size(), 2u) << j.dump(2);
+  const char* names[] = {"fill", "settle"};
+  for (int k = 0; k < 2; ++k) {
+    const nlohmann::json& s = j["stages"][k];
+    SCOPED_TRACE(s.dump());
+    for (const char* key : {"name", "steps", "sim_time", "wall_seconds", "particle_steps_per_second"})
+      ASSERT_TRUE(s.contains(key)) << "stage entry without '" << key << "'";
+    EXPECT_EQ(s["name"], names[k]);
+    ASSERT_TRUE(s["steps"].is_number_integer());
+    EXPECT_EQ(s["steps"].get<long long>(), 200);
+    ASSERT_TRUE(s["sim_time"].is_number());
+    EXPECT_NEAR(s["sim_time"].get<double>(), 200 * 2e-5, 1e-12);
+    ASSERT_TRUE(s["wall_seconds"].is_number());
+    EXPECT_GE(s["wall_seconds"].get<double>(), 0.0);
+    ASSERT_TRUE(s["particle_steps_per_second"].is_number());
+    EXPECT_GT(s["particle_steps_per_second"].get<double>(), 0.0);  // 40 particles were stepped
+  }
+  EXPECT_EQ(j.value("particles", -1), 40) << j.dump(2);
+  for (const char* f : {"particles.pvd", "walls.pvd", "timeseries.csv", "frames/particles_000000.vtu",
+                        "frames/walls_000000.vtp"})
+    EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
+  EXPECT_TRUE(tmp_files(dir_ / "out").empty());
+}
+
+}  // namespace
