@@ -14,3 +14,9 @@ gtest_discover_tests(demix_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME vtk_readback
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk_readback.py $<TARGET_FILE:demix>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/vtk_readback_out)
+
+# Validation runs: minutes each, label `validation` (make validate).
+add_test(NAME validation_vibrated_bed
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/vibrated_bed_check.py $<TARGET_FILE:demix>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validation_vibrated_bed)
+set_tests_properties(validation_vibrated_bed PROPERTIES LABELS validation TIMEOUT 1200)
