@@ -1,8 +1,8 @@
 // A ball dropped on a floor under gravity: apex heights of the centre after k
 // bounces are h_k = r + e^(2k) (h0 - r), since each impact multiplies the
 // impact speed by e and the ballistic flight converts v^2 / (2g) into height
-// (elementary mechanics; e.g. the bouncing-ball problem in Kharaz et al. 2001's
-// methods, or any textbook). The linear spring-dashpot law restitutes exactly
+// (elementary mechanics: v_k = e^k v_0 and h_k - r = v_k^2 / (2 g)). The
+// linear spring-dashpot law restitutes exactly
 // e in the absence of gravity (Schwager & Poeschel 2007; see
 // restitution_test.cpp), so it is used here.
 //
@@ -13,9 +13,9 @@
 //    omega_0^2 = (pi^2 + ln^2 e) / t_c^2, i.e. a restitution lower by
 //      c(v) = 2 (1 + e) (-ln e) g t_c / ((pi^2 + ln^2 e) v).
 //  * Time stepping: |de| < 2 dt / t_c (restitution_test.cpp explains the bound).
-// The relative error in h_k - r is then at most 2 sum_j (c(v_j) + dt / t_c) / e
-// over the k impacts, 1e-4 to 4e-4 here; that is the tolerance. (A restitution wrong
-// by 1e-3 moves h_3 - r by ~1e-2 relative.)
+// The relative error in h_k - r is then at most 2 sum_j (c(v_j) + 2 dt / t_c) / e
+// over the k impacts, 1e-4 to 4e-4 here; that is the tolerance. (A restitution
+// wrong by 1e-3 moves h_3 - r by ~1e-2 relative.)
 //
 // In free flight velocity Verlet is exact for a constant force, so the test
 // takes large steps while the ball is well clear of the floor, shrinks them as

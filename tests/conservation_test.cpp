@@ -13,14 +13,16 @@
 //   conservative with potential U = 8/15 E* sqrt(R*) d^(5/2) (the integral of
 //   4/3 E* sqrt(R*) d^(3/2); Johnson 1985, sec. 4.2), also against fixed plane
 //   walls (R* = R). Velocity Verlet is symplectic, so the total energy
-//   KE + U has no drift; its fluctuation is O((dt / t_c)^2) of the energy in
-//   contact (Allen & Tildesley 1987, sec. 3.2). With ~100 steps per contact
-//   that is < 1e-4 of the energy of the colliding pairs; the tolerance is 1e-4 of
-//   the total, and 2e-4 for a long run with a few thousand collisions (the
-//   small irregularity at contact onset, F ~ d^1.5, lets per-collision errors
-//   random-walk a little). A contact law that is not conservative at e = 1 (any
-//   damping, friction at mu = 0, a force that differs on loading and unloading)
-//   loses a few per cent in the same run.
+//   KE + U has no drift; its error is O((dt / t_c)^2) of the energy stored in
+//   the contacts at that moment (Allen & Tildesley 1987, sec. 3.2; Hairer,
+//   Lubich & Wanner 2003), plus a small random walk of per-collision errors
+//   (the force d^1.5 is not smooth at contact onset). Here dt / t_c ~ 1e-2 and a
+//   few per cent of the spheres are in contact at a time, so |dE| / E ~ 1e-6
+//   per collision; tolerances: 1e-5 for the dispersing cluster, 5e-5 for the
+//   closed box (over a thousand particle-particle and several hundred wall
+//   collisions). Any dissipation at e = 1, friction acting at mu = 0, or a
+//   normal force that differs on loading and unloading loses orders of
+//   magnitude more.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -97,12 +99,12 @@ double hertz_potential(const Simulation& sim) {
   return u;
 }
 
-// A dense cluster (volume fraction ~0.25) of 200 spheres, radii 1-2 mm, flying
+// A dense cluster (volume fraction ~0.3) of 200 spheres, radii 1-2 mm, flying
 // apart with random velocities: many collisions in the first few hundred steps.
 Simulation make_cluster(const PairInput& pi, double dt, std::uint64_t seed) {
   Simulation sim = testing::make_sim(kGlass, pi, dt);
   sim.set_skin(0.2e-3);
-  add_random_spheres(sim, 200, 1.0e-3, 2.0e-3, 0.023, 0.5, seed);
+  add_random_spheres(sim, 200, 1.0e-3, 2.0e-3, 0.0215, 0.5, seed);
   sim.compute_forces();
   return sim;
 }
@@ -127,12 +129,12 @@ TEST(Conservation, MomentumIsConservedWithoutWallsForEveryContactLaw) {
     const double scale = momentum_scale(sim);
     std::size_t contacts = 0;
     double worst = 0;
-    for (int n = 0; n < 3000; ++n) {
+    for (int n = 0; n < 5000; ++n) {
       sim.step();
       contacts += sim.stats().particle_contacts;
       worst = std::max(worst, norm(sim.momentum() - p0));
     }
-    // Round-off: ~1e-16 per operation, summed over 200 particles and 3000 steps.
+    // Round-off: ~1e-16 per operation, summed over 200 particles and 5000 steps.
     EXPECT_LT(worst, 1e-12 * scale) << "law " << k;
     EXPECT_GT(contacts, 10000u) << "law " << k << ": too few collisions for the test to mean anything";
   }
@@ -158,32 +160,51 @@ TEST(Conservation, AngularMomentumIsConservedWithoutFriction) {
   }
 }
 
-// With friction the engine applies the tangential force at lever arms R_i and
-// R_j from the two centres, which are two different points when the spheres
-// overlap by d; the pair's torque about the origin is then -d n x F_t instead of
-// zero. The violation of L over a collision is bounded by d_max / (R_i + R_j)
-// times the angular impulse of the friction forces; here, check that the change
-// stays below 5% of the total frictional angular impulse sum R |F_t| dt
-// (d / (R_i + R_j) ~ 1% for these collisions) and report the numbers.
-TEST(Conservation, AngularMomentumWithFrictionChangesOnlyByTheOverlapLeverArm) {
+// With friction, L is conserved only if the two tangential forces of a pair,
+// +F_t on i and -F_t on j, act at one common point: then the pair's torque about
+// the origin is (x_i - x_j) x F_t + tau_i + tau_j = 0. The common point on the
+// line of centres is at arm_i = R_i - d/2 from i and arm_j = R_j - d/2 from j
+// (arm_i + arm_j = |x_i - x_j|), as LAMMPS's pair granular does
+// (dist_to_contact = radi - 0.5 delta), and so does demix. Lever arms R_i and
+// R_j instead would be two points a distance d apart: each frictional contact
+// would add a spurious torque -d n x F_t and L would drift by ~d / (R_i + R_j)
+// of the frictional angular impulse. Checked here with one oblique collision of two spinning spheres, where the
+// whole change of L is that spurious torque, and with the cluster.
+TEST(Conservation, AngularMomentumIsConservedWithFriction) {
   PairInput pi;
   pi.restitution = 0.5;
   pi.friction = 0.5;
-  Simulation sim = make_cluster(pi, 1e-6, 13);
-  const Vec3 l0 = angular_momentum(sim);
-  Vec3 lspin0;
-  for (std::size_t i = 0; i < sim.particles().size(); ++i) lspin0 += sim.particles().omega[i] * sim.particles().inertia[i];
-  double friction_angular_impulse = 0;
-  for (int n = 0; n < 3000; ++n) {
-    sim.step();
-    const Particles& p = sim.particles();
-    for (std::size_t i = 0; i < p.size(); ++i) friction_angular_impulse += norm(p.torque[i]) * sim.time_step();
+  {
+    Simulation sim = testing::make_sim(kGlass, pi, 1e-7);
+    const double r = 1.5e-3;
+    sim.add_particle(0, r, {0, 0, 0}, {1.0, 0, 0});
+    sim.add_particle(0, r, {2.2 * r, 1.2 * r, 0.3 * r}, {-1.0, 0, 0});
+    sim.particles().omega[0] = {100, -300, 500};
+    sim.particles().omega[1] = {-200, 50, 400};
+    sim.compute_forces();
+    const Vec3 l0 = angular_momentum(sim);
+    Vec3 spin0 = sim.particles().omega[0] * sim.particles().inertia[0];
+    std::size_t contacts = 0;
+    for (int n = 0; n < 20000; ++n) {
+      sim.step();
+      contacts += sim.stats().particle_contacts;
+    }
+    ASSERT_GT(contacts, 100u);
+    // The collision must have exchanged spin, or the test proves nothing.
+    const Vec3 spin1 = sim.particles().omega[0] * sim.particles().inertia[0];
+    const double scale = norm(spin1 - spin0);
+    ASSERT_GT(scale, 1e-3 * norm(spin0));
+    EXPECT_LT(norm(angular_momentum(sim) - l0), 1e-9 * scale) << "two-sphere oblique collision";
   }
-  const Vec3 dl = angular_momentum(sim) - l0;
-  std::cout << "angular momentum change with friction: " << norm(dl)
-            << ", frictional angular impulse: " << friction_angular_impulse << "\n";
-  ASSERT_GT(friction_angular_impulse, 0);
-  EXPECT_LT(norm(dl), 0.05 * friction_angular_impulse);
+  {
+    Simulation sim = make_cluster(pi, 1e-6, 13);
+    const Vec3 l0 = angular_momentum(sim);
+    double scale = 0;
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      scale += norm(sim.particles().x[i]) * sim.particles().mass[i] * norm(sim.particles().v[i]);
+    for (int n = 0; n < 5000; ++n) sim.step();
+    EXPECT_LT(norm(angular_momentum(sim) - l0), 1e-12 * scale) << "cluster";
+  }
 }
 
 TEST(Conservation, ElasticFrictionlessKineticEnergyReturnsAfterCollisionsEnd) {
@@ -202,13 +223,13 @@ TEST(Conservation, ElasticFrictionlessKineticEnergyReturnsAfterCollisionsEnd) {
     quiet = c == 0 ? quiet + 1 : 0;
     if (n % 200 == 0) {
       const double e = sim.kinetic_energy() + hertz_potential(sim);
-      ASSERT_NEAR(e / e0, 1.0, 1e-4) << "step " << n;
+      ASSERT_NEAR(e / e0, 1.0, 1e-5) << "step " << n;
     }
   }
   ASSERT_EQ(quiet, 2000) << "collisions did not end";
   EXPECT_GT(contacts, 5000u);
   // No contact left: all the energy is kinetic again.
-  EXPECT_NEAR(sim.kinetic_energy() / e0, 1.0, 1e-4);
+  EXPECT_NEAR(sim.kinetic_energy() / e0, 1.0, 1e-5);
 }
 
 TEST(Conservation, ElasticFrictionlessEnergyInClosedBox) {
@@ -234,7 +255,7 @@ TEST(Conservation, ElasticFrictionlessEnergyInClosedBox) {
     wc += sim.stats().wall_contacts;
     if (n % 100 == 0) worst = std::max(worst, std::fabs((sim.kinetic_energy() + hertz_potential(sim)) / e0 - 1));
   }
-  EXPECT_LT(worst, 2e-4);
+  EXPECT_LT(worst, 5e-5);
   EXPECT_GT(pc, 5000u);
   EXPECT_GT(wc, 5000u);
   EXPECT_EQ(sim.particles().size(), 200u);

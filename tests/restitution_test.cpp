@@ -57,15 +57,16 @@ struct Rebound {
 double crossing(double t0, double o0, double t1, double o1) { return t0 + (t1 - t0) * (-o0) / (o1 - o0); }
 
 // A sphere hitting the plane z = 0 at speed v, no gravity.
+// `phase` sets where inside a step the contact begins.
 Rebound wall_impact(const Species& s, const Species& wall_species, const PairInput& pi, double r, double v,
-                    double dt) {
+                    double dt, double phase = 0.75) {
   Simulation sim = testing::make_sim(s, wall_species, pi, dt);
   Wall floor;
   floor.species = 1;
   floor.primitives.push_back(make_plane({0, 0, 0}, {0, 0, 1}));
   sim.add_wall(floor);
-  // Start a quarter step above the plane so the first step enters contact.
-  sim.add_particle(0, r, {0, 0, r + 0.25 * v * dt}, {0, 0, -v});
+  // Start (1 - phase) of a step above the plane so the first step enters contact.
+  sim.add_particle(0, r, {0, 0, r + (1 - phase) * v * dt}, {0, 0, -v});
   sim.compute_forces();
   Rebound out;
   double t_start = -1, prev_o = r - sim.particles().x[0].z, prev_t = 0;
@@ -168,9 +169,11 @@ TEST(LinearRestitution, CollisionTimeGivesInputRestitutionAndDuration) {
     pi.restitution = e;
     pi.friction = 0;
     pi.collision_time = tc;
-    const Rebound w = wall_impact(kGlass, kRigid, pi, r, v, dt);
-    EXPECT_NEAR(w.e, e, kTolE) << "wall, e = " << e;
-    EXPECT_NEAR(w.duration / tc, 1.0, kTolDuration) << "wall, e = " << e;
+    for (double phase : {0.05, 0.5, 0.95}) {
+      const Rebound w = wall_impact(kGlass, kRigid, pi, r, v, dt, phase);
+      EXPECT_NEAR(w.e, e, kTolE) << "wall, e = " << e << ", phase " << phase;
+      EXPECT_NEAR(w.duration / tc, 1.0, kTolDuration) << "wall, e = " << e << ", phase " << phase;
+    }
     // Equal and unequal pairs: each contact derives k_n from its own m*, so the
     // duration is t_c whatever the masses.
     for (double ratio : {1.0, 3.0}) {
@@ -232,7 +235,8 @@ TEST(HertzRestitution, ReferenceOdeGivesInputRestitution) {
   const double m = sphere_mass(4000, 0.0025);
   const double es = effective_youngs(kAlumina, kRigidAlumina);
   std::ostringstream report;
-  report << std::setprecision(9) << "Hertz + Tsuji damping (2 sqrt(5/6) beta), RK4: rebound e vs input e (Chung & Ooi 2011 test 3)\n";
+  report << std::setprecision(9)
+         << "Hertz + Tsuji damping (2 sqrt(5/6) beta), RK4: rebound e vs input e (Chung & Ooi 2011 test 3)\n";
   for (int i = 1; i <= 9; ++i) {
     const double e = 0.1 * i;
     const double a = hertz_ode(e, es, 0.0025, m, 1.0, 200000).e;

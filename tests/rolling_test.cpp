@@ -1,5 +1,6 @@
 // Rolling and sliding of a single sphere on a plane, against rigid-body
-// mechanics (e.g. Goldstein; the textbook cases also used by Ai, Chen, Rotter &
+// mechanics (e.g. Kleppner & Kolenkow, An Introduction to Mechanics, ch. 7; the
+// textbook cases are also those used by Ai, Chen, Rotter &
 // Ooi 2011, Powder Technol. 206, for rolling resistance models).
 //
 // A sphere of mass m, radius R, I = 2/5 m R^2 on a plane inclined at theta

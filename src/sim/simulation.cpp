@@ -117,12 +117,15 @@ void Simulation::particle_forces(double history_dt) {
       g.overlap = rsum - dist;
       g.r_eff = ri * rj / rsum;
       g.m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-      g.arm_i = ri;
-      g.arm_j = rj;
+      // The contact point is the middle of the overlap, at r - delta/2 from
+      // each centre (as LAMMPS pair granular): one point for both bodies, so
+      // the tangential force's torques conserve angular momentum.
+      g.arm_i = ri - 0.5 * g.overlap;
+      g.arm_j = rj - 0.5 * g.overlap;
       const double ii = p.inertia[i] + p.mass[i] * ri * ri, ij = p.inertia[j] + p.mass[j] * rj * rj;
       g.inertia_roll = ii * ij / (ii + ij);
       // Contact-point velocities: v_i + w_i x (-r_i n) minus v_j + w_j x (r_j n).
-      g.v_rel = p.v[i] - p.v[j] - cross(p.omega[i] * ri + p.omega[j] * rj, g.normal);
+      g.v_rel = p.v[i] - p.v[j] - cross(p.omega[i] * g.arm_i + p.omega[j] * g.arm_j, g.normal);
       g.omega_rel = p.omega[i] - p.omega[j];
       const PairParams& pp = materials_.pair(p.species[i], p.species[j]);
       const ContactResult c = evaluate_contact(pp, g, hist[k], history_dt);
@@ -159,6 +162,9 @@ void Simulation::wall_forces(double history_dt) {
         g.overlap = hit->overlap;
         g.r_eff = ri;
         g.m_eff = p.mass[i];
+        // Lever arm R, the rigid-body convention of LAMMPS and LIGGGHTS wall
+        // contacts, which the analytic rolling and oblique-impact results
+        // assume; a wall absorbs angular momentum anyway.
         g.arm_i = ri;
         g.arm_j = 0;
         g.inertia_roll = p.inertia[i] + p.mass[i] * ri * ri;
@@ -168,7 +174,7 @@ void Simulation::wall_forces(double history_dt) {
         const Vec3 sv = wall.pose.surface_velocity;
         const Vec3 vw = wall.pose.velocity + cross(wall.pose.angular_velocity, cp - ref) +
                         (sv - g.normal * dot(sv, g.normal));
-        g.v_rel = p.v[i] - cross(p.omega[i] * ri, g.normal) - vw;
+        g.v_rel = p.v[i] - cross(p.omega[i] * g.arm_i, g.normal) - vw;
         g.omega_rel = p.omega[i] - wall.pose.angular_velocity;
         const PairParams& pp = materials_.pair(p.species[i], wall.species);
         const ContactResult c = evaluate_contact(pp, g, hist[i], history_dt);

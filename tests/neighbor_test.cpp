@@ -1,0 +1,320 @@
+// The multilevel Verlet neighbour list (Ogarko & Luding 2012) against brute
+// force, and the contact-history bookkeeping across rebuilds and compaction.
+//
+// Oracle: brute_force_pairs, all i < j with |x_i - x_j| < r_i + r_j + skin.
+// Verlet guarantee (Verlet 1967; Allen & Tildesley 1987, sec. 5.3.1): if no
+// particle has moved more than skin/2 since the last build, every pair now in
+// contact (|x_i - x_j| < r_i + r_j) is in the list, because the gap of such a
+// pair can have shrunk by at most skin.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "neighbor/neighbor_list.hpp"
+#include "test_support.hpp"
+
+namespace demix {
+namespace {
+
+using PairSet = std::set<std::pair<int, int>>;
+
+PairSet list_pairs(const NeighborList& nl) {
+  PairSet out;
+  const auto& rs = nl.row_start();
+  const auto& col = nl.col();
+  for (std::size_t i = 0; i + 1 < rs.size(); ++i)
+    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) out.emplace(int(i), col[k]);
+  return out;
+}
+
+// Structural invariants of the compressed rows: j > i, sorted, no duplicates.
+void expect_well_formed(const NeighborList& nl, std::size_t n) {
+  const auto& rs = nl.row_start();
+  ASSERT_EQ(rs.size(), n + 1);
+  EXPECT_EQ(rs.front(), 0);
+  EXPECT_EQ(static_cast<std::size_t>(rs.back()), nl.col().size());
+  EXPECT_EQ(nl.history().size(), nl.col().size());
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
+      EXPECT_GT(nl.col()[k], static_cast<std::int32_t>(i));
+      if (k > rs[i]) {
+        EXPECT_GT(nl.col()[k], nl.col()[k - 1]);
+      }
+    }
+}
+
+PairSet brute(const Particles& p, double skin) {
+  const auto v = brute_force_pairs(p, skin);
+  return PairSet(v.begin(), v.end());
+}
+
+// n spheres at uniform random positions in a cube sized for the given volume
+// fraction (overlaps allowed: the list is purely geometric).
+Particles random_particles(int n, const std::vector<double>& radii_choice, double r_lo, double r_hi,
+                           double fraction, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<double> r(n);
+  double vol = 0;
+  for (int i = 0; i < n; ++i) {
+    r[i] = radii_choice.empty() ? r_lo + (r_hi - r_lo) * u(rng)
+                                : radii_choice[static_cast<std::size_t>(u(rng) * radii_choice.size())];
+    vol += 4.0 / 3.0 * 3.14159265358979 * r[i] * r[i] * r[i];
+  }
+  const double side = std::cbrt(vol / fraction);
+  Particles p;
+  for (int i = 0; i < n; ++i) p.add(i + 1, 0, r[i], 1000, {side * u(rng), side * u(rng), side * u(rng)});
+  return p;
+}
+
+struct Case {
+  const char* name;
+  int n;
+  std::vector<double> choice;  // discrete radii, or empty for uniform [lo, hi]
+  double lo, hi;
+};
+
+std::vector<Case> cases() {
+  return {
+      {"monodisperse", 3000, {1.0}, 0, 0},
+      {"ratio 2 uniform", 3000, {}, 1.0, 2.0},
+      {"ratio 10 uniform", 2000, {}, 1.0, 10.0},
+      {"ratio 10 bidisperse", 2000, {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 10.0}, 0, 0},
+      {"three sizes 1, 3.5, 10", 2000, {1.0, 1.0, 1.0, 1.0, 3.5, 3.5, 10.0}, 0, 0},
+  };
+}
+
+TEST(NeighborList, MatchesBruteForceAfterBuildAndAfterMoves) {
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> gauss(0, 1);
+  for (const Case& c : cases()) {
+    for (double fraction : {0.05, 0.4}) {
+      Particles p = random_particles(c.n, c.choice, c.lo, c.hi, fraction, rng);
+      double rmin = 1e300;
+      for (double r : p.radius) rmin = std::min(rmin, r);
+      for (double skin : {0.0, 0.3 * rmin, 2.0 * rmin}) {
+        NeighborList nl(skin);
+        nl.build(p);
+        expect_well_formed(nl, p.size());
+        EXPECT_EQ(list_pairs(nl), brute(p, skin)) << c.name << ", fraction " << fraction << ", skin " << skin;
+        if (c.hi >= 10 || (!c.choice.empty() && c.choice.back() >= 10)) {
+          EXPECT_GE(nl.levels(), 2) << c.name << ": the multilevel path is not exercised";
+        }
+        // Move everything: small jitter for most, large jumps for a few.
+        Particles q = p;
+        for (std::size_t i = 0; i < q.size(); ++i) {
+          const double scale = (i % 10 == 0) ? 5.0 * q.radius[i] : 0.2 * rmin;
+          q.x[i] += Vec3{gauss(rng), gauss(rng), gauss(rng)} * scale;
+        }
+        EXPECT_TRUE(nl.needs_rebuild(q));
+        nl.build(q);
+        expect_well_formed(nl, q.size());
+        EXPECT_EQ(list_pairs(nl), brute(q, skin)) << c.name << " after moves, fraction " << fraction;
+      }
+    }
+  }
+}
+
+TEST(NeighborList, FarFlungParticleDoesNotBreakTheGrid) {
+  std::mt19937_64 rng(7);
+  Particles p = random_particles(500, {}, 1.0, 3.0, 0.3, rng);
+  p.add(1000, 0, 1.0, 1000, {1e4, -3e3, 5e3});   // far away, alone
+  p.add(1001, 0, 2.0, 1000, {1e4 + 2.5, -3e3, 5e3});  // and a neighbour of it
+  NeighborList nl(0.5);
+  nl.build(p);
+  EXPECT_EQ(list_pairs(nl), brute(p, 0.5));
+  EXPECT_TRUE(list_pairs(nl).count({500, 501}));
+}
+
+TEST(NeighborList, VerletSkinGuaranteeAndRebuildCriterion) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const Case& c : cases()) {
+    Particles p = random_particles(c.n, c.choice, c.lo, c.hi, 0.4, rng);
+    const double skin = 0.4;
+    NeighborList nl(skin);
+    nl.build(p);
+    // Every particle moves by less than skin / 2: no rebuild needed, and every
+    // pair now in contact is already listed.
+    Particles q = p;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      Vec3 d{u(rng), u(rng), u(rng)};
+      d = normalized(d) * (0.499 * skin * std::fabs(u(rng)));
+      q.x[i] += d;
+    }
+    EXPECT_FALSE(nl.needs_rebuild(q)) << c.name;
+    const PairSet listed = list_pairs(nl);
+    for (const auto& pr : brute(q, 0.0)) {
+      EXPECT_TRUE(listed.count(pr)) << c.name << " missed " << pr.first << "," << pr.second;
+    }
+    // One particle moving just over skin / 2 triggers a rebuild.
+    q.x[17] = p.x[17] + Vec3{0.501 * skin, 0, 0};
+    EXPECT_TRUE(nl.needs_rebuild(q)) << c.name;
+    // So does a change in the number of particles.
+    Particles r = p;
+    r.add(99999, 0, 1.0, 1000, {0, 0, 0});
+    EXPECT_TRUE(nl.needs_rebuild(r)) << c.name;
+  }
+}
+
+ContactHistory tag(int i, int j) {
+  return {Vec3{double(i), double(j), 1.0}, Vec3{0.5, double(i + j), 0}};
+}
+
+TEST(NeighborList, HistoryOfSurvivingPairsIsCarriedAcrossRebuilds) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> gauss(0, 1);
+  Particles p = random_particles(1500, {1.0, 1.0, 3.5, 10.0}, 0, 0, 0.35, rng);
+  const double skin = 0.5;
+  NeighborList nl(skin);
+  nl.build(p);
+  // Tag every listed pair with a history naming it.
+  {
+    const auto& rs = nl.row_start();
+    for (std::size_t i = 0; i + 1 < rs.size(); ++i)
+      for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) nl.history()[k] = tag(int(i), nl.col()[k]);
+  }
+  const PairSet before = list_pairs(nl);
+  // Move particles (some pairs leave the list, others join) and rebuild.
+  for (std::size_t i = 0; i < p.size(); ++i) p.x[i] += Vec3{gauss(rng), gauss(rng), gauss(rng)} * 0.6;
+  nl.build(p);
+  EXPECT_EQ(list_pairs(nl), brute(p, skin));
+  std::size_t kept = 0, fresh = 0;
+  const auto& rs = nl.row_start();
+  for (std::size_t i = 0; i + 1 < rs.size(); ++i)
+    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
+      const int j = nl.col()[k];
+      const ContactHistory& h = nl.history()[k];
+      if (before.count({int(i), j})) {
+        const ContactHistory t = tag(int(i), j);
+        EXPECT_TRUE(h.tangential == t.tangential && h.rolling == t.rolling) << i << "," << j;
+        ++kept;
+      } else {
+        EXPECT_TRUE(h.tangential == Vec3{} && h.rolling == Vec3{}) << "new pair " << i << "," << j;
+        ++fresh;
+      }
+    }
+  EXPECT_GT(kept, 1000u);
+  EXPECT_GT(fresh, 20u);
+
+  // A pair that leaves the list forgets its history even if it comes back.
+  std::size_t i0 = 0;
+  while (nl.row_start()[i0] == nl.row_start()[i0 + 1]) ++i0;  // first non-empty row
+  const int a = nl.col()[nl.row_start()[i0]];                  // pair (i0, a), tagged above
+  const Vec3 xa = p.x[a];
+  p.x[a] = Vec3{1e4, 1e4, 1e4};
+  nl.build(p);
+  EXPECT_FALSE(list_pairs(nl).count({int(i0), a}));
+  p.x[a] = xa;
+  nl.build(p);
+  ASSERT_TRUE(list_pairs(nl).count({int(i0), a}));
+  for (std::int32_t k = nl.row_start()[i0]; k < nl.row_start()[i0 + 1]; ++k)
+    if (nl.col()[k] == a) {
+      EXPECT_TRUE(nl.history()[k].tangential == Vec3{} && nl.history()[k].rolling == Vec3{});
+    }
+}
+
+TEST(NeighborList, RemapAfterCompactionKeepsHistoriesOfSurvivingPairs) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  Particles p = random_particles(1200, {}, 1.0, 4.0, 0.35, rng);
+  const double skin = 0.3;
+  NeighborList nl(skin);
+  nl.build(p);
+  // Tag each pair by the particles' stable ids.
+  auto id_tag = [&](const Particles& q, int i, int j) { return tag(int(q.id[i]), int(q.id[j])); };
+  {
+    const auto& rs = nl.row_start();
+    for (std::size_t i = 0; i + 1 < rs.size(); ++i)
+      for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) nl.history()[k] = id_tag(p, int(i), nl.col()[k]);
+  }
+  std::set<std::pair<std::int64_t, std::int64_t>> before_ids;
+  for (const auto& pr : list_pairs(nl)) before_ids.emplace(p.id[pr.first], p.id[pr.second]);
+  // Remove a third of the particles.
+  std::vector<char> keep(p.size());
+  for (auto& k : keep) k = u(rng) > 1.0 / 3.0;
+  const auto map = p.compact(keep);
+  nl.remap(map);
+  EXPECT_FALSE(nl.valid());
+  EXPECT_TRUE(nl.needs_rebuild(p));
+  nl.build(p);
+  expect_well_formed(nl, p.size());
+  EXPECT_EQ(list_pairs(nl), brute(p, skin));
+  std::size_t kept = 0;
+  const auto& rs = nl.row_start();
+  for (std::size_t i = 0; i + 1 < rs.size(); ++i)
+    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
+      const int j = nl.col()[k];
+      const ContactHistory& h = nl.history()[k];
+      // Nothing moved, so every surviving pair was listed before.
+      ASSERT_TRUE(before_ids.count({p.id[i], p.id[j]}));
+      const ContactHistory t = id_tag(p, int(i), j);
+      EXPECT_TRUE(h.tangential == t.tangential && h.rolling == t.rolling) << "ids " << p.id[i] << "," << p.id[j];
+      ++kept;
+    }
+  EXPECT_GT(kept, 500u);
+}
+
+// The same bookkeeping inside a running simulation: a sphere leaving the
+// domain mid-way through an oblique frictional collision of two others (and
+// while a fourth sits on a tilted floor with a loaded friction spring)
+// compacts the slots; the survivors must evolve exactly as in a run without
+// the leaving sphere, which only holds if both the pair history and the wall
+// history follow their particles.
+TEST(NeighborList, SimulationKeepsHistoriesWhenAParticleLeaves) {
+  const Species glass{"glass", 2500, 1e8, 0.25};
+  PairInput pi;
+  pi.restitution = 0.6;
+  pi.friction = 0.8;
+  pi.rolling = RollingLaw::Epsd;
+  pi.rolling_friction = 0.2;
+  const double r = 0.005, dt = 2e-7;
+  auto build = [&](bool with_leaver) {
+    Simulation sim = testing::make_sim(glass, glass, pi, dt, {0.5, 0, -9.81});
+    sim.set_domain(Box{{-1, -1, -1}, {1, 1, 1}});
+    sim.set_skin(0.2 * r);
+    Wall floor;
+    floor.species = 1;
+    floor.primitives.push_back(make_plane({0, 0, 0}, {0, 0, 1}));
+    sim.add_wall(floor);
+    // Leaves through x = 1 at t = 2e-4 s, about mid-way through the collision
+    // below (Hertz duration ~4.5e-4 s at 0.6 m/s).
+    if (with_leaver) sim.add_particle(0, r, {1.0 - 4e-4, 0.5, 0.5}, {2.0, 0, 0});
+    // An oblique collision, impact parameter 0.2 of the diameter, 1 um apart.
+    const double dx = std::sqrt((2 * r + 1e-6) * (2 * r + 1e-6) - (0.4 * r) * (0.4 * r));
+    sim.add_particle(0, r, {-0.3, 0, 0.5}, {0.3, 0, 0});
+    sim.add_particle(0, r, {-0.3 + dx, 0.4 * r, 0.5}, {-0.3, 0, 0});
+    sim.add_particle(0, r, {0.3, 0, r - 2e-6});                                 // on the floor
+    sim.compute_forces();
+    return sim;
+  };
+  Simulation a = build(true), b = build(false);
+  bool left = false;
+  std::size_t pair_steps_after = 0;
+  for (int n = 0; n < 5000; ++n) {
+    a.step();
+    b.step();
+    if (a.particles().size() == 3 && !left) {
+      left = true;
+      EXPECT_GT(a.stats().particle_contacts, 0u) << "the leaver must go while the pair is in contact";
+    }
+    if (left && b.stats().particle_contacts > 0) ++pair_steps_after;
+  }
+  ASSERT_TRUE(left);
+  EXPECT_EQ(a.lost_particles(), 1u);
+  EXPECT_GT(pair_steps_after, 10u);
+  ASSERT_EQ(a.particles().size(), b.particles().size());
+  for (std::size_t i = 0; i < b.particles().size(); ++i) {
+    const double vs = norm(b.particles().v[i]) + 1e-3, ws = norm(b.particles().omega[i]) * r + 1e-3;
+    EXPECT_LT(norm(a.particles().x[i] - b.particles().x[i]), 1e-12) << i;
+    EXPECT_LT(norm(a.particles().v[i] - b.particles().v[i]), 1e-12 * vs) << i;
+    EXPECT_LT(norm(a.particles().omega[i] - b.particles().omega[i]) * r, 1e-12 * ws) << i;
+  }
+}
+
+}  // namespace
+}  // namespace demix
