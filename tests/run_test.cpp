@@ -316,4 +316,56 @@ TEST_F(ScenarioRun, SummaryListsEachStage) {
   EXPECT_TRUE(tmp_files(dir_ / "out").empty());
 }
 
+// Pouring at a mass rate: batches every `interval` of mass_rate * interval,
+// until `mass`; and a gate that a stage removes lets the heap fall through.
+TEST_F(ScenarioRun, PourDeliversItsMassAndRemovingTheGateEmptiesTheBox) {
+  const std::string scenario =
+      "[simulation]\ntime_step = 2e-5\nseed = 5\ndomain = { min = [-0.1, -0.1, -0.2], max = [0.1, 0.1, 0.3] }\n"
+      "[[species]]\nname = \"glass\"\ndensity = 2500.0\nyoungs_modulus = 5e6\npoisson_ratio = 0.25\n"
+      "[contact]\nrestitution = 0.3\nfriction = 0.5\n"
+      "[[wall]]\nname = \"box\"\nspecies = \"glass\"\ntype = \"box\"\nmin = [0.0, 0.0, 0.0]\n"
+      "max = [0.04, 0.04, 0.2]\nopen = [\"+z\", \"-z\"]\n"
+      "[[wall]]\nname = \"gate\"\nspecies = \"glass\"\ntype = \"rectangle\"\ncenter = [0.02, 0.02, 0.0]\n"
+      "normal = [0.0, 0.0, 1.0]\nsize = [0.04, 0.04]\n"
+      "[output]\ntimeseries_interval = 0.01\n"
+      "[[stage]]\nname = \"pour\"\nend = { time = 0.3 }\n"
+      "[[stage.pour]]\nregion = { box = { min = [0.0, 0.0, 0.12], max = [0.04, 0.04, 0.16] } }\n"
+      "mass_rate = 0.1\nmass = 0.02\ninterval = 0.02\n"
+      "[[stage.pour.component]]\nspecies = \"glass\"\ndiameter = 0.004\n"
+      "[[stage]]\nname = \"open\"\nend = { time = 0.4 }\n[[stage.action]]\nremove_wall = \"gate\"\n";
+  write_file(dir_ / "pour.toml", scenario);
+  std::string out;
+  ASSERT_EQ(demix("run " + quote((dir_ / "pour.toml").string()) + " --out " + quote((dir_ / "out").string()) +
+                      " --quiet",
+                  dir_ / "log", &out),
+            0)
+      << out;
+  // Read the particle count over time from the time series.
+  std::istringstream ts(read_file(dir_ / "out" / "timeseries.csv"));
+  std::string line;
+  std::getline(ts, line);
+  const double m1 = 2500 * 3.14159265358979323846 / 6 * 0.004 * 0.004 * 0.004;
+  double max_mass = 0, last_mass = 0, mass_at_011 = -1;
+  while (std::getline(ts, line)) {
+    std::vector<std::string> c;
+    std::stringstream ls(line);
+    for (std::string f; std::getline(ls, f, ',');) c.push_back(f);
+    const double t = std::stod(c[1]);
+    const double mass = std::stod(c[3]) * m1;
+    if (mass_at_011 < 0 && t >= 0.11 - 1e-9) mass_at_011 = mass;
+    max_mass = std::max(max_mass, mass);
+    last_mass = mass;
+  }
+  // At 0.1 kg/s in batches of 2 g every 0.02 s, t = 0.11 s (between two
+  // batches) has seen the six at 0, 0.02, ..., 0.1: 12 g, each batch within
+  // half a particle.
+  EXPECT_NEAR(mass_at_011, 0.012, 6 * 0.5 * m1);
+  // The total is 20 g (within half a particle per batch), all in the box.
+  EXPECT_NEAR(max_mass, 0.02, 10 * 0.5 * m1);
+  // With the gate gone the particles fall out of the domain and are removed.
+  EXPECT_EQ(last_mass, 0.0);
+  nlohmann::json j = nlohmann::json::parse(read_file(dir_ / "out" / "summary.json"));
+  EXPECT_NEAR(j.value("lost_particles", 0) * m1, max_mass, 1e-12);
+}
+
 }  // namespace
