@@ -27,7 +27,7 @@ struct NormalResponse {
 //   S_t = 8 G* sqrt(R* d)                  F_t^d = -2 sqrt(5/6) beta sqrt(S_t m*) v_t
 // (Study 004's eq. 10 prints v_t inside the square root; that is a typesetting
 // slip: the damping must be linear in the velocity, as in eq. 6 and in EDEM.)
-inline NormalResponse hertz_mindlin_response(const PairParams& p, const ContactGeometry& g) {
+[[gnu::always_inline]] inline NormalResponse hertz_mindlin_response(const PairParams& p, const ContactGeometry& g) {
   const double sqrt_rd = std::sqrt(g.r_eff * g.overlap);
   const double sn = 2.0 * p.e_star * sqrt_rd;
   const double st = 8.0 * p.g_star * sqrt_rd;
@@ -41,7 +41,7 @@ inline NormalResponse hertz_mindlin_response(const PairParams& p, const ContactG
 // k_n = m* (pi^2 + ln^2 e) / t_c^2, so every contact lasts t_c; the damping
 // coefficient g_n = -2 ln e sqrt(m* k_n) / sqrt(pi^2 + ln^2 e) gives the
 // restitution e exactly (e.g. Schwager & Poeschel 2007).
-inline NormalResponse linear_response(const PairParams& p, const ContactGeometry& g) {
+[[gnu::always_inline]] inline NormalResponse linear_response(const PairParams& p, const ContactGeometry& g) {
   const double l2 = p.log_e * p.log_e + std::numbers::pi * std::numbers::pi;
   const double kn = p.collision_time > 0 ? g.m_eff * l2 / (p.collision_time * p.collision_time) : p.stiffness;
   const double gn = -2.0 * p.log_e * std::sqrt(g.m_eff * kn / l2);
@@ -51,7 +51,7 @@ inline NormalResponse linear_response(const PairParams& p, const ContactGeometry
 // Rotate a history vector into the current tangent plane, keeping its length
 // (as LIGGGHTS and LAMMPS do), so that a rotating contact pair does not lose or
 // gain stored elastic energy.
-inline Vec3 project_keep_length(const Vec3& h, const Vec3& n) {
+[[gnu::always_inline]] inline Vec3 project_keep_length(const Vec3& h, const Vec3& n) {
   const double len2 = norm2(h);
   if (len2 == 0) return h;
   Vec3 t = h - n * dot(h, n);
@@ -60,7 +60,7 @@ inline Vec3 project_keep_length(const Vec3& h, const Vec3& n) {
   return t * std::sqrt(len2 / t2);
 }
 
-inline ContactResult evaluate_contact(const PairParams& p, const ContactGeometry& g, ContactHistory& h,
+[[gnu::always_inline]] inline ContactResult evaluate_contact(const PairParams& p, const ContactGeometry& g, ContactHistory& h,
                                       double dt) {
   const NormalResponse r =
       p.law == NormalLaw::HertzMindlin ? hertz_mindlin_response(p, g) : linear_response(p, g);

@@ -23,6 +23,26 @@ struct Grid {
   std::size_t index(int ix, int iy, int iz) const { return (std::size_t(iz) * ny + iy) * nx + ix; }
 };
 
+// Sort pair keys (row << 32 | col): a counting sort by row, O(pairs), then
+// each short row by column with insertion sort. A full std::sort of all keys
+// cost more than the rest of a rebuild together.
+void sort_by_row(std::vector<std::uint64_t>& pairs, std::size_t rows) {
+  std::vector<std::uint32_t> start(rows + 1, 0);
+  for (std::uint64_t k : pairs) ++start[(k >> 32) + 1];
+  for (std::size_t r = 1; r <= rows; ++r) start[r] += start[r - 1];
+  std::vector<std::uint64_t> out(pairs.size());
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::uint64_t k : pairs) out[fill[k >> 32]++] = k;
+  for (std::size_t r = 0; r < rows; ++r)
+    for (std::uint32_t a = start[r] + 1; a < start[r + 1]; ++a) {
+      const std::uint64_t key = out[a];
+      std::uint32_t b = a;
+      for (; b > start[r] && out[b - 1] > key; --b) out[b] = out[b - 1];
+      out[b] = key;
+    }
+  pairs.swap(out);
+}
+
 }  // namespace
 
 bool NeighborList::needs_rebuild(const Particles& p) const {
@@ -66,8 +86,11 @@ void NeighborList::build(const Particles& p) {
 
   const std::size_t n = p.size();
   row_start_.assign(n + 1, 0);
+  rev_start_.assign(n + 1, 0);
   col_.clear();
   hist_.clear();
+  touching_.clear();
+  rev_pair_.clear();
   x_at_build_ = p.x;
   valid_ = true;
   ++builds_;
@@ -166,19 +189,33 @@ void NeighborList::build(const Particles& p) {
           }
     }
   }
-  std::sort(pairs.begin(), pairs.end());
+  sort_by_row(pairs, n);
   col_.resize(pairs.size());
   hist_.assign(pairs.size(), ContactHistory{});
+  // Carried pairs touched at the last step; the force loop clears the rest.
+  touching_.assign(pairs.size(), 0);
   std::size_t c = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const std::uint64_t key = pairs[k];
     ++row_start_[(key >> 32) + 1];
     col_[k] = static_cast<std::int32_t>(key & 0xffffffffu);
+    ++rev_start_[col_[k] + 1];
     // Carry history: both sequences are sorted by key.
     while (c < carried.size() && carried[c].key < key) ++c;
-    if (c < carried.size() && carried[c].key == key) hist_[k] = carried[c].h;
+    if (c < carried.size() && carried[c].key == key) {
+      hist_[k] = carried[c].h;
+      touching_[k] = 1;
+    }
   }
-  for (std::size_t i = 1; i <= n; ++i) row_start_[i] += row_start_[i - 1];
+  for (std::size_t i = 1; i <= n; ++i) {
+    row_start_[i] += row_start_[i - 1];
+    rev_start_[i] += rev_start_[i - 1];
+  }
+  // Pairs are in ascending (i, j) order, so filling in pair order leaves each
+  // reverse row sorted by i.
+  rev_pair_.resize(pairs.size());
+  std::vector<std::int32_t> fill(rev_start_.begin(), rev_start_.end() - 1);
+  for (std::size_t k = 0; k < pairs.size(); ++k) rev_pair_[fill[col_[k]]++] = static_cast<std::int32_t>(k);
 }
 
 std::vector<std::pair<int, int>> brute_force_pairs(const Particles& p, double skin) {

@@ -131,6 +131,7 @@ RunReport run_scenario(const Scenario& sc, const RunOptions& opt) {
   };
   try {
     Simulation sim = build_simulation(sc, report.warnings);
+    sim.set_threads(opt.threads);
     const TimeStepAdvice adv = advise_time_step(sc, sim);
     extra["time_step"] = sc.time_step;
     extra["rayleigh_time"] = adv.rayleigh_time;
@@ -183,6 +184,7 @@ RunReport run_scenario(const Scenario& sc, const RunOptions& opt) {
             w.motion.start_time = sim.time();
             w.pose = pose_at(w.motion, sim.time());
           }
+          sim.walls_changed();
         }
       }
       refresh_skin();

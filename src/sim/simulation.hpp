@@ -45,6 +45,11 @@ class Simulation {
   void set_gravity(Vec3 g) { gravity_ = g; }
   void set_domain(std::optional<Box> b) { domain_ = b; }
   void set_skin(double s) { nlist_.set_skin(s); }
+  // Threads for the force loops and integration. Results are the same to the
+  // last bit for any thread count: every particle sums its contributions in
+  // the same order (see pair_forces.cpp).
+  void set_threads(int n) { threads_ = n < 1 ? 1 : n; }
+  int threads() const { return threads_; }
   int add_wall(Wall w);
   // density < 0: the species' density; id < 0: the next free id.
   std::size_t add_particle(int species, double radius, Vec3 x, Vec3 v = {}, double density = -1,
@@ -79,6 +84,8 @@ class Simulation {
   // Called when particles are added from outside (insertion): the neighbour
   // list is rebuilt before the next force computation.
   void particles_changed();
+  // Called when walls were switched on or off or given a new motion.
+  void walls_changed() { nlist_.invalidate(); }
 
  private:
   // history_dt: the time over which tangential and rolling springs advance
@@ -86,14 +93,26 @@ class Simulation {
   void compute_forces(double history_dt);
   void refresh_wall_poses();
   void remove_escaped();
-  void particle_forces(double history_dt);
-  void wall_forces(double history_dt);
+  void particle_forces(double history_dt);           // pair_forces.cpp
+  void particle_forces_threaded(double history_dt);  // pair_forces.cpp
+  void wall_forces(double history_dt);               // wall_forces.cpp
+  void build_wall_candidates();                      // wall_forces.cpp
+  bool wall_is_static(const Wall& w) const;          // wall_forces.cpp
 
   MaterialTable materials_;
   Particles particles_;
   std::vector<Wall> walls_;
   std::vector<std::size_t> wall_prim_offset_;
   std::vector<std::vector<ContactHistory>> wall_hist_;  // [primitive][particle]
+  std::vector<std::vector<std::uint8_t>> wall_touching_;  // [primitive][particle]: history live
+  // Per-pair results of the threaded pair loop, and per-chunk wall sums.
+  std::vector<ContactResult> pair_result_;
+  std::vector<Vec3> chunk_wall_force_, chunk_wall_torque_;
+  std::vector<std::size_t> chunk_contacts_;
+  std::vector<double> chunk_max_ratio_;
+  std::vector<std::vector<std::int32_t>> wall_candidates_;  // [primitive]: particles near it
+  std::vector<char> candidates_static_;                      // [wall]: lists valid
+  int threads_ = 1;
   NeighborList nlist_;
   double dt_ = 1e-5;
   Vec3 gravity_{0, 0, -9.81};

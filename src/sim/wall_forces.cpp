@@ -1,0 +1,134 @@
+// Particle-wall forces.
+//
+// A wall that cannot move (fixed or conveyor, at its defined place) keeps, per
+// primitive, a list of the particles within their radius plus the skin of it,
+// built with the neighbour list; a particle not on the list cannot touch the
+// primitive before the next rebuild (it would have to move more than half the
+// skin). Moving walls are checked against every particle. Each (wall,
+// primitive) is visited in order, so every particle adds its wall forces in the
+// same order whatever the thread count; a wall's total force and torque are
+// summed over fixed chunks of its list and then over chunks in order, so the
+// totals do not depend on the thread count either.
+#include <algorithm>
+
+#include "contact/contact_law.hpp"
+#include "core/parallel.hpp"
+#include "sim/simulation.hpp"
+
+namespace demix {
+namespace {
+
+constexpr std::size_t kChunk = 2048;
+
+}  // namespace
+
+bool Simulation::wall_is_static(const Wall& w) const {
+  return (w.motion.type == MotionType::Fixed || w.motion.type == MotionType::Conveyor) && w.pose.angle == 0 &&
+         w.pose.displacement == Vec3{};
+}
+
+void Simulation::build_wall_candidates() {
+  const Particles& p = particles_;
+  const double skin = nlist_.skin();
+  wall_candidates_.assign(wall_hist_.size(), {});
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const Wall& wall = walls_[w];
+    if (!wall.active || !wall_is_static(wall)) continue;
+    for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
+      const std::size_t slot = wall_prim_offset_[w] + k;
+      auto& list = wall_candidates_[slot];
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        if (touch(wall.primitives[k], p.x[i], p.radius[i] + skin)) {
+          list.push_back(static_cast<std::int32_t>(i));
+        } else if (wall_touching_[slot][i]) {
+          wall_hist_[slot][i] = ContactHistory{};
+          wall_touching_[slot][i] = 0;
+        }
+      }
+    }
+  }
+  candidates_static_.assign(walls_.size(), 0);
+  for (std::size_t w = 0; w < walls_.size(); ++w) candidates_static_[w] = walls_[w].active && wall_is_static(walls_[w]);
+}
+
+void Simulation::wall_forces(double history_dt) {
+  Particles& p = particles_;
+  std::size_t contacts = 0;
+  double max_ratio = 0;
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    Wall& wall = walls_[w];
+    wall.force = {};
+    wall.torque = {};
+    if (!wall.active) continue;
+    // A wall that became static since the last rebuild has no list yet.
+    const bool use_list = wall_is_static(wall) && w < candidates_static_.size() && candidates_static_[w];
+    const bool identity = wall.pose.angle == 0 && wall.pose.displacement == Vec3{};
+    const Vec3 ref = wall.reference_point();
+    const Vec3 sv = wall.pose.surface_velocity;
+    for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
+      const Primitive& prim = wall.primitives[k];
+      const std::size_t slot = wall_prim_offset_[w] + k;
+      auto& hist = wall_hist_[slot];
+      auto& touching = wall_touching_[slot];
+      const std::int32_t* list = use_list ? wall_candidates_[slot].data() : nullptr;
+      const std::size_t count = use_list ? wall_candidates_[slot].size() : p.size();
+      const std::size_t chunks = (count + kChunk - 1) / kChunk;
+      chunk_wall_force_.assign(chunks, Vec3{});
+      chunk_wall_torque_.assign(chunks, Vec3{});
+      chunk_contacts_.assign(chunks, 0);
+      chunk_max_ratio_.assign(chunks, 0.0);
+      parallel_for(threads_, chunks, [&](std::size_t c) {
+        const std::size_t end = std::min(count, (c + 1) * kChunk);
+        for (std::size_t q = c * kChunk; q < end; ++q) {
+          const std::size_t i = list ? static_cast<std::size_t>(list[q]) : q;
+          const double ri = p.radius[i];
+          const auto hit = touch(prim, identity ? p.x[i] : wall.to_local(p.x[i]), ri);
+          if (!hit) {
+            if (touching[i]) {
+              hist[i] = ContactHistory{};
+              touching[i] = 0;
+            }
+            continue;
+          }
+          touching[i] = 1;
+          ContactGeometry g;
+          g.normal = identity ? hit->normal : wall.dir_to_world(hit->normal);
+          g.overlap = hit->overlap;
+          g.r_eff = ri;
+          g.m_eff = p.mass[i];
+          // Lever arm R, the rigid-body convention of LAMMPS and LIGGGHTS wall
+          // contacts, which the analytic rolling and oblique-impact results
+          // assume; a wall absorbs angular momentum anyway.
+          g.arm_i = ri;
+          g.arm_j = 0;
+          g.inertia_roll = p.inertia[i] + p.mass[i] * ri * ri;
+          const Vec3 cp = identity ? hit->point : wall.to_world(hit->point);
+          // Wall material velocity at the contact point; a conveyor's surface
+          // speed counts only in the tangent plane.
+          const Vec3 vw = wall.pose.velocity + cross(wall.pose.angular_velocity, cp - ref) +
+                          (sv - g.normal * dot(sv, g.normal));
+          g.v_rel = p.v[i] - cross(p.omega[i] * g.arm_i, g.normal) - vw;
+          g.omega_rel = p.omega[i] - wall.pose.angular_velocity;
+          const ContactResult r =
+              evaluate_contact(materials_.pair(p.species[i], wall.species), g, hist[i], history_dt);
+          p.force[i] += r.force;
+          p.torque[i] += r.torque_i;
+          chunk_wall_force_[c] -= r.force;
+          chunk_wall_torque_[c] += cross(cp - ref, -r.force) + r.torque_j;
+          ++chunk_contacts_[c];
+          chunk_max_ratio_[c] = std::max(chunk_max_ratio_[c], g.overlap / ri);
+        }
+      });
+      for (std::size_t c = 0; c < chunks; ++c) {
+        wall.force += chunk_wall_force_[c];
+        wall.torque += chunk_wall_torque_[c];
+        contacts += chunk_contacts_[c];
+        max_ratio = std::max(max_ratio, chunk_max_ratio_[c]);
+      }
+    }
+  }
+  stats_.wall_contacts = contacts;
+  stats_.max_overlap_ratio = std::max(stats_.max_overlap_ratio, max_ratio);
+}
+
+}  // namespace demix
