@@ -1,11 +1,14 @@
 // Particle-particle forces over the half neighbour list.
 //
-// Serial: each pair adds its force to i and subtracts it from j as it goes.
-// Threaded: the pairs are evaluated in parallel into a per-pair buffer, then
-// each particle sums, in parallel, first the pairs where it is the second
-// member (by ascending first member), then its own row (by ascending partner).
-// That is exactly the order in which the serial loop reaches it, so forces
-// are the same to the last bit for any number of threads.
+// Every particle sums its pair contributions in one canonical order: first
+// its own row (pairs (i, j), j > i, by ascending j), then the pairs where it
+// is the second member (by descending first member). The serial loop gets
+// that order for free by walking the rows from the last to the first. The
+// threaded loop evaluates rows in parallel, adds each row's forces to its own
+// particle directly and parks the reactions on the second members in a
+// per-pair buffer; a second parallel pass adds the parked reactions in the
+// same descending order. So forces are the same to the last bit for any
+// number of threads, with no atomics.
 #include <algorithm>
 
 #include "sim/pair_kernel.hpp"
@@ -21,7 +24,7 @@ void Simulation::particle_forces(double history_dt) {
   auto& touching = nlist_.touching();
   std::size_t contacts = 0;
   double max_ratio = 0;
-  for (std::size_t i = 0; i + 1 < rs.size(); ++i) {
+  for (std::size_t i = rs.empty() ? 0 : rs.size() - 1; i-- > 0;) {
     for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
       const std::size_t j = static_cast<std::size_t>(col[k]);
       ContactResult c;
@@ -48,38 +51,44 @@ void Simulation::particle_forces_threaded(double history_dt) {
   const auto& rev_start = nlist_.rev_start();
   const auto& rev_pair = nlist_.rev_pair();
   const std::int64_t n = static_cast<std::int64_t>(p.size());
-  pair_result_.resize(col.size());
+  reaction_force_.resize(col.size());
+  reaction_torque_.resize(col.size());
   std::size_t contacts = 0;
   double max_ratio = 0;
 #pragma omp parallel num_threads(threads_)
   {
-#pragma omp for schedule(dynamic, 512) reduction(+ : contacts) reduction(max : max_ratio)
-    for (std::int64_t i = 0; i < n; ++i)
-      for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
-        double ratio;
-        if (pair_contact(p, materials_, static_cast<std::size_t>(i), static_cast<std::size_t>(col[k]), hist[k],
-                         touching[k], history_dt, pair_result_[k], ratio)) {
-          ++contacts;
-          max_ratio = std::max(max_ratio, ratio);
-        }
-      }
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic, 256) reduction(+ : contacts) reduction(max : max_ratio)
     for (std::int64_t i = 0; i < n; ++i) {
       Vec3 f = gravity_ * p.mass[i];
       Vec3 t{};
-      for (std::int32_t r = rev_start[i]; r < rev_start[i + 1]; ++r) {
-        const std::int32_t k = rev_pair[r];
-        if (!touching[k]) continue;
-        f -= pair_result_[k].force;
-        t += pair_result_[k].torque_j;
-      }
       for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
-        if (!touching[k]) continue;
-        f += pair_result_[k].force;
-        t += pair_result_[k].torque_i;
+        ContactResult c;
+        double ratio;
+        if (!pair_contact(p, materials_, static_cast<std::size_t>(i), static_cast<std::size_t>(col[k]), hist[k],
+                          touching[k], history_dt, c, ratio))
+          continue;
+        f += c.force;
+        t += c.torque_i;
+        reaction_force_[k] = c.force;
+        reaction_torque_[k] = c.torque_j;
+        ++contacts;
+        max_ratio = std::max(max_ratio, ratio);
       }
       p.force[i] = f;
       p.torque[i] = t;
+    }
+#pragma omp for schedule(static)
+    for (std::int64_t j = 0; j < n; ++j) {
+      Vec3 f = p.force[j];
+      Vec3 t = p.torque[j];
+      for (std::int32_t r = rev_start[j + 1]; r-- > rev_start[j];) {
+        const std::int32_t k = rev_pair[r];
+        if (!touching[k]) continue;
+        f -= reaction_force_[k];
+        t += reaction_torque_[k];
+      }
+      p.force[j] = f;
+      p.torque[j] = t;
     }
   }
   stats_.particle_contacts = contacts;

@@ -106,7 +106,7 @@ class Simulation {
   std::vector<std::vector<ContactHistory>> wall_hist_;  // [primitive][particle]
   std::vector<std::vector<std::uint8_t>> wall_touching_;  // [primitive][particle]: history live
   // Per-pair results of the threaded pair loop, and per-chunk wall sums.
-  std::vector<ContactResult> pair_result_;
+  std::vector<Vec3> reaction_force_, reaction_torque_;
   std::vector<Vec3> chunk_wall_force_, chunk_wall_torque_;
   std::vector<std::size_t> chunk_contacts_;
   std::vector<double> chunk_max_ratio_;
