@@ -92,6 +92,9 @@ class Simulation {
   // (dt inside a step, 0 when forces are only recomputed).
   void compute_forces(double history_dt);
   void refresh_wall_poses();
+  // Renumber particles along cells of a grid so that neighbours in space are
+  // neighbours in memory (see simulation.cpp).
+  void sort_spatially();
   void remove_escaped();
   void particle_forces(double history_dt);           // pair_forces.cpp
   void particle_forces_threaded(double history_dt);  // pair_forces.cpp
@@ -113,6 +116,7 @@ class Simulation {
   std::vector<std::vector<std::int32_t>> wall_candidates_;  // [primitive]: particles near it
   std::vector<char> candidates_static_;                      // [wall]: lists valid
   int threads_ = 1;
+  std::uint64_t builds_since_sort_ = 0;
   NeighborList nlist_;
   double dt_ = 1e-5;
   Vec3 gravity_{0, 0, -9.81};

@@ -36,6 +36,20 @@ struct Particles {
     return x.size() - 1;
   }
 
+  // Reorder: new slot k holds old slot order[k] (a permutation). Returns the
+  // old->new map for contact histories.
+  std::vector<std::int64_t> permute(const std::vector<std::int64_t>& order) {
+    std::vector<std::int64_t> map(size());
+    for (std::size_t k = 0; k < order.size(); ++k) map[order[k]] = static_cast<std::int64_t>(k);
+    auto apply = [&](auto& a) {
+      auto copy = a;
+      for (std::size_t k = 0; k < order.size(); ++k) a[k] = copy[order[k]];
+    };
+    apply(id); apply(species); apply(radius); apply(mass); apply(inertia);
+    apply(x); apply(v); apply(omega); apply(force); apply(torque);
+    return map;
+  }
+
   // Keep only slots with keep[i] true, preserving order. Returns old->new slot
   // map (-1 for removed slots) so that contact histories can follow.
   std::vector<std::int64_t> compact(const std::vector<char>& keep) {
