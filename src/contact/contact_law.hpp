@@ -32,8 +32,9 @@ struct NormalResponse {
   const double sn = 2.0 * p.e_star * sqrt_rd;
   const double st = 8.0 * p.g_star * sqrt_rd;
   constexpr double c = 1.8257418583505538;  // 2 sqrt(5/6)
-  return {4.0 / 3.0 * p.e_star * sqrt_rd, -c * p.beta * std::sqrt(sn * g.m_eff), st,
-          -c * p.beta * std::sqrt(st * g.m_eff)};
+  const double gn = -c * p.beta * std::sqrt(sn * g.m_eff);
+  // sqrt(S_t m*) = sqrt(S_n m*) sqrt(4 G* / E*): one square root fewer.
+  return {4.0 / 3.0 * p.e_star * sqrt_rd, gn, st, gn * p.gt_over_gn};
 }
 
 // Linear spring-dashpot (Cundall & Strack 1979). With a collision time t_c the

@@ -82,6 +82,7 @@ void MaterialTable::finalize() {
       p.stiffness = in.stiffness;
       p.collision_time = in.collision_time;
       p.kt_ratio = in.tangential_stiffness_ratio;
+      p.gt_over_gn = std::sqrt(4 * p.g_star / p.e_star);
     }
 }
 

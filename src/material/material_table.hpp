@@ -46,6 +46,7 @@ struct PairParams {
   double friction = 0, rolling_friction = 0, rolling_damping = 0;
   double stiffness = 0, collision_time = 0, kt_ratio = 0;
   double log_e = 0;
+  double gt_over_gn = 0;  // sqrt(4 G* / E*): Hertz tangential over normal damping
 };
 
 class MaterialTable {

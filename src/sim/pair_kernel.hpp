@@ -31,20 +31,26 @@ namespace demix {
   ContactGeometry g;
   g.normal = d * (1.0 / dist);
   g.overlap = rsum - dist;
-  g.r_eff = ri * rj / rsum;
   const double mi = p.mass[i], mj = p.mass[j];
-  g.m_eff = mi * mj / (mi + mj);
+  // R* = ri rj / (ri + rj) and m* = mi mj / (mi + mj) with one division.
+  const double inv = 1.0 / (rsum * (mi + mj));
+  g.r_eff = ri * rj * (mi + mj) * inv;
+  g.m_eff = mi * mj * rsum * inv;
   // The contact point is the middle of the overlap, at r - delta/2 from each
   // centre (as LAMMPS pair granular): one point for both bodies, so the
   // tangential force's torques conserve angular momentum.
   g.arm_i = ri - 0.5 * g.overlap;
   g.arm_j = rj - 0.5 * g.overlap;
-  const double ii = p.inertia[i] + mi * ri * ri, ij = p.inertia[j] + mj * rj * rj;
-  g.inertia_roll = ii * ij / (ii + ij);
+  const PairParams& params = materials.pair(p.species[i], p.species[j]);
+  g.inertia_roll = 0;
+  if (params.rolling == RollingLaw::Epsd) {  // only model C needs it
+    const double ii = p.inertia[i] + mi * ri * ri, ij = p.inertia[j] + mj * rj * rj;
+    g.inertia_roll = ii * ij / (ii + ij);
+  }
   // Contact-point velocities: v_i + w_i x (-arm_i n) minus v_j + w_j x (arm_j n).
   g.v_rel = p.v[i] - p.v[j] - cross(p.omega[i] * g.arm_i + p.omega[j] * g.arm_j, g.normal);
   g.omega_rel = p.omega[i] - p.omega[j];
-  out = evaluate_contact(materials.pair(p.species[i], p.species[j]), g, hist, history_dt);
+  out = evaluate_contact(params, g, hist, history_dt);
   overlap_ratio = g.overlap / std::min(ri, rj);
   return true;
 }
