@@ -35,3 +35,11 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# Inner-kernel benchmarks (Google Benchmark, Debian's libbenchmark-dev).
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(demix_kernels_bench bench/kernels_bench.cpp)
+  target_link_libraries(demix_kernels_bench PRIVATE demix_core benchmark::benchmark)
+  set_target_properties(demix_kernels_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endif()

@@ -158,35 +158,77 @@ void NeighborList::build(const Particles& p) {
     for (int l = 0; l < levels_; ++l) fill[l].assign(grids[l].start.begin(), grids[l].start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) grids[level[i]].items[fill[level[i]][cell_of[i]]++] = static_cast<std::int32_t>(i);
   }
+  // Positions and radii copied in cell order, so that scanning a cell reads
+  // contiguous memory.
+  struct Packed {
+    double x, y, z, r;
+  };
+  std::vector<std::vector<Packed>> packed(levels_);
+  for (int l = 0; l < levels_; ++l) {
+    packed[l].resize(grids[l].items.size());
+    for (std::size_t k = 0; k < grids[l].items.size(); ++k) {
+      const std::size_t i = static_cast<std::size_t>(grids[l].items[k]);
+      packed[l][k] = {p.x[i].x, p.x[i].y, p.x[i].z, p.radius[i]};
+    }
+  }
 
-  // Collect pairs (a < b) into per-row buckets.
   std::vector<std::uint64_t> pairs;
   pairs.reserve(n * 8);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 xi = p.x[i];
-    const double ri = p.radius[i];
-    for (int l = 0; l <= level[i]; ++l) {
-      const Grid& g = grids[l];
-      const double range = ri + g.rmax + skin_;
-      const int x0 = g.cx(xi.x - range), x1 = g.cx(xi.x + range);
-      const int y0 = g.cy(xi.y - range), y1 = g.cy(xi.y + range);
-      const int z0 = g.cz(xi.z - range), z1 = g.cz(xi.z + range);
-      const bool same = l == level[i];
-      for (int iz = z0; iz <= z1; ++iz)
-        for (int iy = y0; iy <= y1; ++iy)
-          for (int ix = x0; ix <= x1; ++ix) {
-            const std::size_t c = g.index(ix, iy, iz);
-            for (std::int32_t k = g.start[c]; k < g.start[c + 1]; ++k) {
-              const std::size_t j = static_cast<std::size_t>(g.items[k]);
-              if (same && j <= i) continue;
-              const double cut = ri + p.radius[j] + skin_;
-              if (norm2(p.x[j] - xi) < cut * cut) {
-                const auto a = static_cast<std::uint32_t>(std::min(i, j));
-                const auto b = static_cast<std::uint32_t>(std::max(i, j));
-                pairs.push_back(pair_key(a, b));
-              }
-            }
+  auto emit = [&](std::int32_t i, std::int32_t j) {
+    const auto a = static_cast<std::uint32_t>(std::min(i, j));
+    const auto b = static_cast<std::uint32_t>(std::max(i, j));
+    pairs.push_back(pair_key(a, b));
+  };
+  auto close = [&](const Packed& a, const Packed& b) {
+    const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+    const double cut = a.r + b.r + skin_;
+    return dx * dx + dy * dy + dz * dz < cut * cut;
+  };
+  // Pairs within a level: each cell against itself and its 13 forward
+  // neighbours (cells are at least one largest diameter plus the skin wide).
+  static const int kHalf[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1}, {0, -1, 1}, {1, -1, 1},
+                                   {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},  {-1, 1, 1}, {0, 1, 1},   {1, 1, 1}};
+  for (int l = 0; l < levels_; ++l) {
+    const Grid& g = grids[l];
+    const auto& pk = packed[l];
+    for (int iz = 0; iz < g.nz; ++iz)
+      for (int iy = 0; iy < g.ny; ++iy)
+        for (int ix = 0; ix < g.nx; ++ix) {
+          const std::size_t c = g.index(ix, iy, iz);
+          const std::int32_t b0 = g.start[c], b1 = g.start[c + 1];
+          if (b0 == b1) continue;
+          for (std::int32_t a = b0; a < b1; ++a)
+            for (std::int32_t b = a + 1; b < b1; ++b)
+              if (close(pk[a], pk[b])) emit(g.items[a], g.items[b]);
+          for (const auto& o : kHalf) {
+            const int jx = ix + o[0], jy = iy + o[1], jz = iz + o[2];
+            if (jx < 0 || jy < 0 || jz < 0 || jx >= g.nx || jy >= g.ny || jz >= g.nz) continue;
+            const std::size_t c2 = g.index(jx, jy, jz);
+            for (std::int32_t a = b0; a < b1; ++a)
+              for (std::int32_t b = g.start[c2]; b < g.start[c2 + 1]; ++b)
+                if (close(pk[a], pk[b])) emit(g.items[a], g.items[b]);
           }
+        }
+  }
+  // Pairs across levels: each particle scans the grids of smaller particles.
+  for (int big = 1; big < levels_; ++big) {
+    const Grid& gb = grids[big];
+    for (std::size_t kb = 0; kb < gb.items.size(); ++kb) {
+      const Packed& pi = packed[big][kb];
+      for (int l = 0; l < big; ++l) {
+        const Grid& g = grids[l];
+        const double range = pi.r + g.rmax + skin_;
+        const int x0 = g.cx(pi.x - range), x1 = g.cx(pi.x + range);
+        const int y0 = g.cy(pi.y - range), y1 = g.cy(pi.y + range);
+        const int z0 = g.cz(pi.z - range), z1 = g.cz(pi.z + range);
+        for (int iz = z0; iz <= z1; ++iz)
+          for (int iy = y0; iy <= y1; ++iy)
+            for (int ix = x0; ix <= x1; ++ix) {
+              const std::size_t c = g.index(ix, iy, iz);
+              for (std::int32_t k = g.start[c]; k < g.start[c + 1]; ++k)
+                if (close(pi, packed[l][k])) emit(gb.items[kb], g.items[k]);
+            }
+      }
     }
   }
   sort_by_row(pairs, n);
