@@ -98,6 +98,7 @@ def main():
     ap.add_argument("--quick", action="store_true", help="4000 + 1000 steps instead of 40000 + 10000")
     ap.add_argument("--threads", default="1,2")
     a = ap.parse_args()
+    a.demix, a.bench, a.work = (os.path.abspath(x) for x in (a.demix, a.bench, a.work))
     settle, steps = (4000, 1000) if a.quick else (40000, 10000)
     os.makedirs(a.work, exist_ok=True)
     results = []

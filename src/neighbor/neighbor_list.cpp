@@ -86,11 +86,9 @@ void NeighborList::build(const Particles& p) {
 
   const std::size_t n = p.size();
   row_start_.assign(n + 1, 0);
-  rev_start_.assign(n + 1, 0);
   col_.clear();
   hist_.clear();
   touching_.clear();
-  rev_pair_.clear();
   x_at_build_ = p.x;
   valid_ = true;
   ++builds_;
@@ -241,7 +239,6 @@ void NeighborList::build(const Particles& p) {
     const std::uint64_t key = pairs[k];
     ++row_start_[(key >> 32) + 1];
     col_[k] = static_cast<std::int32_t>(key & 0xffffffffu);
-    ++rev_start_[col_[k] + 1];
     // Carry history: both sequences are sorted by key.
     while (c < carried.size() && carried[c].key < key) ++c;
     if (c < carried.size() && carried[c].key == key) {
@@ -249,15 +246,7 @@ void NeighborList::build(const Particles& p) {
       touching_[k] = 1;
     }
   }
-  for (std::size_t i = 1; i <= n; ++i) {
-    row_start_[i] += row_start_[i - 1];
-    rev_start_[i] += rev_start_[i - 1];
-  }
-  // Pairs are in ascending (i, j) order, so filling in pair order leaves each
-  // reverse row sorted by i.
-  rev_pair_.resize(pairs.size());
-  std::vector<std::int32_t> fill(rev_start_.begin(), rev_start_.end() - 1);
-  for (std::size_t k = 0; k < pairs.size(); ++k) rev_pair_[fill[col_[k]]++] = static_cast<std::int32_t>(k);
+  for (std::size_t i = 1; i <= n; ++i) row_start_[i] += row_start_[i - 1];
 }
 
 std::vector<std::pair<int, int>> brute_force_pairs(const Particles& p, double skin) {

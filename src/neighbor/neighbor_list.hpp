@@ -48,9 +48,6 @@ class NeighborList {
   const std::vector<ContactHistory>& history() const { return hist_; }
   // 1 while the pair touches (its history is live), per pair.
   std::vector<std::uint8_t>& touching() { return touching_; }
-  // Reverse rows: for particle j, the pairs (i, j) with i < j, by ascending i.
-  const std::vector<std::int32_t>& rev_start() const { return rev_start_; }
-  const std::vector<std::int32_t>& rev_pair() const { return rev_pair_; }
   std::uint64_t builds() const { return builds_; }
   int levels() const { return levels_; }
 
@@ -68,7 +65,6 @@ class NeighborList {
   std::vector<std::int32_t> row_start_, col_;
   std::vector<ContactHistory> hist_;
   std::vector<std::uint8_t> touching_;
-  std::vector<std::int32_t> rev_start_, rev_pair_;
   std::vector<Vec3> x_at_build_;
   std::vector<Carried> pending_;
   bool has_pending_ = false;

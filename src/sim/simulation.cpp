@@ -153,15 +153,11 @@ void Simulation::compute_forces(double history_dt) {
     build_wall_candidates();
   }
   stats_ = {};
-  if (threads_ > 1) {
-    particle_forces_threaded(history_dt);
-  } else {
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      p.force[i] = gravity_ * p.mass[i];
-      p.torque[i] = {};
-    }
-    particle_forces(history_dt);
-  }
+  parallel_for(p.size() > 4096 ? threads_ : 1, p.size(), [&](std::size_t i) {
+    p.force[i] = gravity_ * p.mass[i];
+    p.torque[i] = {};
+  });
+  particle_forces(history_dt);
   wall_forces(history_dt);
 }
 

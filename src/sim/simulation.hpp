@@ -97,7 +97,6 @@ class Simulation {
   void sort_spatially();
   void remove_escaped();
   void particle_forces(double history_dt);           // pair_forces.cpp
-  void particle_forces_threaded(double history_dt);  // pair_forces.cpp
   void wall_forces(double history_dt);               // wall_forces.cpp
   void build_wall_candidates();                      // wall_forces.cpp
   bool wall_is_static(const Wall& w) const;          // wall_forces.cpp
@@ -109,7 +108,12 @@ class Simulation {
   std::vector<std::vector<ContactHistory>> wall_hist_;  // [primitive][particle]
   std::vector<std::vector<std::uint8_t>> wall_touching_;  // [primitive][particle]: history live
   // Per-pair results of the threaded pair loop, and per-chunk wall sums.
-  std::vector<Vec3> reaction_force_, reaction_torque_;
+  // Reactions a thread's pair sweep leaves for particles of a higher range.
+  struct Parked {
+    std::int32_t j;
+    Vec3 force, torque;
+  };
+  std::vector<std::vector<Parked>> parked_;
   std::vector<Vec3> chunk_wall_force_, chunk_wall_torque_;
   std::vector<std::size_t> chunk_contacts_;
   std::vector<double> chunk_max_ratio_;

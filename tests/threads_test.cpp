@@ -1,0 +1,74 @@
+// Results do not depend on the thread count: the same forces, positions and
+// wall loads to the last bit for 1, 2 and 3 threads.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "fill/insertion.hpp"
+#include "sim/simulation.hpp"
+
+namespace demix {
+namespace {
+
+Simulation falling_bed(int threads) {
+  Simulation sim;
+  sim.materials().add_species({"glass", 2500, 1e7, 0.25});
+  PairInput pi;
+  pi.rolling = RollingLaw::Epsd;
+  pi.rolling_friction = 0.05;
+  sim.materials().set_default(pi);
+  sim.materials().finalize();
+  sim.set_time_step(1e-5);
+  sim.set_threads(threads);
+  Wall box;
+  box.name = "box";
+  box.primitives = make_box({0, 0, 0}, {0.05, 0.05, 0.2}, {"+z"});
+  sim.add_wall(box);
+  Wall drum;  // a moving wall, checked against every particle
+  drum.name = "ring";
+  drum.primitives.push_back(make_cylinder({0.025, 0.025, 0}, {0, 0, 1}, 0.024, 0, 0.2, true));
+  drum.motion.type = MotionType::Rotation;
+  drum.motion.pivot = {0.025, 0.025, 0};
+  drum.motion.omega = 3;
+  sim.add_wall(drum);
+  InsertSpec spec;
+  spec.region.kind = Region::Kind::Box;
+  spec.region.lo = {0, 0, 0};
+  spec.region.hi = {0.05, 0.05, 0.1};
+  spec.components = {{0, SizeDistribution::single(0.002), 0.5}, {0, SizeDistribution::single(0.003), 0.5}};
+  spec.amount = 5000;
+  spec.velocity = {0.3, -0.2, -1.5};  // thrown at the floor: a dense, sheared pile within a few ms
+  Rng rng(11);
+  insert(sim, spec, rng);
+  sim.compute_forces();
+  return sim;
+}
+
+TEST(Threads, SameResultsToTheLastBitForAnyThreadCount) {
+  Simulation one = falling_bed(1);
+  Simulation two = falling_bed(2);
+  Simulation three = falling_bed(3);
+  for (int k = 0; k < 1500; ++k) {
+    one.step();
+    two.step();
+    three.step();
+  }
+  ASSERT_GT(one.stats().particle_contacts, 1000u) << "the bed should have settled into contact";
+  const Particles& a = one.particles();
+  for (const Simulation* s : {&two, &three}) {
+    const Particles& b = s->particles();
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.size() * sizeof(Vec3)), 0);
+    EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.size() * sizeof(Vec3)), 0);
+    EXPECT_EQ(std::memcmp(a.omega.data(), b.omega.data(), a.size() * sizeof(Vec3)), 0);
+    EXPECT_EQ(std::memcmp(a.force.data(), b.force.data(), a.size() * sizeof(Vec3)), 0);
+    for (std::size_t w = 0; w < one.walls().size(); ++w) {
+      EXPECT_EQ(one.walls()[w].force, s->walls()[w].force);
+      EXPECT_EQ(one.walls()[w].torque, s->walls()[w].torque);
+    }
+    EXPECT_EQ(one.stats().particle_contacts, s->stats().particle_contacts);
+  }
+}
+
+}  // namespace
+}  // namespace demix
