@@ -20,3 +20,9 @@ add_test(NAME validation_vibrated_bed
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/vibrated_bed_check.py $<TARGET_FILE:demix>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validation_vibrated_bed)
 set_tests_properties(validation_vibrated_bed PROPERTIES LABELS validation TIMEOUT 1200)
+
+# Checkpoints and restarts, end to end (kills, corrupt checkpoints, full disk).
+add_test(NAME restart
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/restart_test.py $<TARGET_FILE:demix>
+                 ${CMAKE_CURRENT_BINARY_DIR}/restart_out)
+set_tests_properties(restart PROPERTIES TIMEOUT 600)

@@ -1,6 +1,7 @@
 // The demix command line: `demix check FILE` validates a scenario,
 // `demix run FILE --out DIR` runs it.
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 
@@ -41,7 +42,7 @@ int check(const std::string& file) {
   return 0;
 }
 
-int run(const std::string& file, const std::string& out, int threads, bool quiet) {
+int run(const std::string& file, const std::string& out, int threads, bool quiet, bool resume) {
   using namespace demix;
   const Scenario sc = load_scenario(file);
 #ifdef _OPENMP
@@ -51,7 +52,13 @@ int run(const std::string& file, const std::string& out, int threads, bool quiet
   opt.out_dir = out;
   opt.threads = threads;
   opt.progress = !quiet;
-  run_scenario(sc, opt);
+  opt.resume = resume;
+  try {
+    run_scenario(sc, opt);
+  } catch (const Interrupted& e) {
+    fmt::print(stderr, "{}\nresume with: demix run {} --resume {}\n", e.what(), file, out);
+    return 130;
+  }
   fmt::print(stderr, "results in {}: particles.pvd and walls.pvd (ParaView), timeseries.csv, summary.json\n", out);
   return 0;
 }
@@ -59,6 +66,9 @@ int run(const std::string& file, const std::string& out, int threads, bool quiet
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A file-size limit must fail a write (and so stop the run with a message),
+  // not kill the process.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"demix: discrete element simulation of granular segregation"};
   app.require_subcommand(1);
   std::string file, out;
@@ -68,13 +78,20 @@ int main(int argc, char** argv) {
   check_cmd->add_option("file", file, "scenario file (TOML)")->required();
   auto* run_cmd = app.add_subcommand("run", "run a scenario");
   run_cmd->add_option("file", file, "scenario file (TOML)")->required();
-  run_cmd->add_option("--out", out, "output folder")->required();
+  std::string resume_dir;
+  auto* out_opt = run_cmd->add_option("--out", out, "output folder");
+  auto* resume_opt = run_cmd->add_option("--resume", resume_dir, "continue the run in this folder from its last checkpoint");
+  out_opt->excludes(resume_opt);
   run_cmd->add_option("--threads", threads, "threads to use")->check(CLI::PositiveNumber);
   run_cmd->add_flag("--quiet", quiet, "no progress line");
   CLI11_PARSE(app, argc, argv);
   try {
     if (*check_cmd) return check(file);
-    return run(file, out, threads, quiet);
+    if (out.empty() && resume_dir.empty()) {
+      std::fprintf(stderr, "error: give --out DIR for a new run or --resume DIR to continue one\n");
+      return 2;
+    }
+    return run(file, resume_dir.empty() ? out : resume_dir, threads, quiet, !resume_dir.empty());
   } catch (const demix::InputError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

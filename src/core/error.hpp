@@ -41,4 +41,11 @@ class RunError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Output that could not be written (full disk, unwritable folder): the state
+// is still good, so a run that stops on it tries to leave a checkpoint.
+class OutputError : public RunError {
+ public:
+  using RunError::RunError;
+};
+
 }  // namespace demix

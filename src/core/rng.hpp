@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <sstream>
+#include <string>
 
 namespace demix {
 
@@ -13,6 +15,16 @@ class Rng {
   // Uniform in [0, 1) with 53 random bits.
   double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
   double uniform(double a, double b) { return a + (b - a) * uniform(); }
+  // The engine's full state as text (the standard's portable form), for checkpoints.
+  std::string state() const {
+    std::ostringstream s;
+    s << engine_;
+    return s.str();
+  }
+  void set_state(const std::string& text) {
+    std::istringstream s(text);
+    s >> engine_;
+  }
   // Standard normal by Box-Muller (one value per call; simple and portable).
   double normal() {
     double u = uniform();

@@ -14,19 +14,19 @@ void write_atomically(const std::string& path, const std::function<void(std::ost
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw RunError("cannot write '" + tmp + "': " + std::strerror(errno));
+    if (!out) throw OutputError("cannot write '" + tmp + "': " + std::strerror(errno));
     write(out);
     out.flush();
     if (!out) {
       std::remove(tmp.c_str());
-      throw RunError("writing '" + path + "' failed (disk full?): " + std::strerror(errno));
+      throw OutputError("writing '" + path + "' failed (disk full?): " + std::strerror(errno));
     }
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::remove(tmp.c_str());
-    throw RunError("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
+    throw OutputError("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
   }
 }
 

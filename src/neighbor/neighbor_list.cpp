@@ -249,6 +249,36 @@ void NeighborList::build(const Particles& p) {
   for (std::size_t i = 1; i <= n; ++i) row_start_[i] += row_start_[i - 1];
 }
 
+void NeighborList::save(BinaryWriter& w) const {
+  w.put(skin_);
+  w.put(level_ratio_);
+  w.put(valid_);
+  w.put(levels_);
+  w.put_vector(row_start_);
+  w.put_vector(col_);
+  w.put_vector(hist_);
+  w.put_vector(touching_);
+  w.put_vector(x_at_build_);
+  w.put_vector(pending_);
+  w.put(has_pending_);
+  w.put(builds_);
+}
+
+void NeighborList::load(BinaryReader& r) {
+  r.get(skin_);
+  r.get(level_ratio_);
+  r.get(valid_);
+  r.get(levels_);
+  r.get_vector(row_start_);
+  r.get_vector(col_);
+  r.get_vector(hist_);
+  r.get_vector(touching_);
+  r.get_vector(x_at_build_);
+  r.get_vector(pending_);
+  r.get(has_pending_);
+  r.get(builds_);
+}
+
 std::vector<std::pair<int, int>> brute_force_pairs(const Particles& p, double skin) {
   std::vector<std::pair<int, int>> out;
   for (std::size_t i = 0; i < p.size(); ++i)

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "contact/contact_geometry.hpp"
+#include "io/binary_io.hpp"
 #include "state/particles.hpp"
 
 namespace demix {
@@ -49,6 +50,9 @@ class NeighborList {
   // 1 while the pair touches (its history is live), per pair.
   std::vector<std::uint8_t>& touching() { return touching_; }
   std::uint64_t builds() const { return builds_; }
+  // Exact state for checkpoints: a restored list continues bit for bit.
+  void save(BinaryWriter& w) const;
+  void load(BinaryReader& r);
   int levels() const { return levels_; }
 
  private:

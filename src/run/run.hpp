@@ -1,6 +1,7 @@
 #pragma once
 // Running a scenario: build the simulation, then for each stage run its
 // actions, step until its end condition, pour, and write output on schedule.
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,13 @@ struct RunOptions {
   std::string out_dir;
   int threads = 1;
   bool progress = true;
+  bool resume = false;  // continue from out_dir/checkpoint.bin
+};
+
+// A run stopped by SIGINT or SIGTERM after writing a checkpoint.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 struct RunReport {
@@ -38,8 +46,9 @@ struct TimeStepAdvice {
 constexpr double kSafeRayleighFraction = 0.2;
 TimeStepAdvice advise_time_step(const Scenario& sc, const Simulation& sim);
 
-// Runs all stages. Writes summary.json whether it succeeds or fails; on
-// failure rethrows after the summary says why.
+// Runs all stages (stage_runner.cpp). Writes summary.json whether it
+// succeeds or fails; on failure rethrows after the summary says why. Writes
+// checkpoints on schedule and on SIGINT/SIGTERM (then throws Interrupted).
 RunReport run_scenario(const Scenario& sc, const RunOptions& opt);
 
 }  // namespace demix

@@ -9,10 +9,11 @@
 namespace demix {
 namespace fs = std::filesystem;
 
-RunOutput::RunOutput(const std::string& dir, bool vtk) : dir_(dir), vtk_(vtk) {
+RunOutput::RunOutput(const std::string& dir, bool vtk, bool resume) : dir_(dir), vtk_(vtk) {
   std::error_code ec;
+  if (resume) return;
   fs::create_directories(vtk ? fs::path(dir) / "frames" : fs::path(dir), ec);
-  if (ec) throw RunError(fmt::format("cannot create output folder '{}': {}", dir, ec.message()));
+  if (ec) throw OutputError(fmt::format("cannot create output folder '{}': {}", dir, ec.message()));
   // Frames of an earlier run in the same folder would be mistaken for this one's.
   if (fs::exists(fs::path(dir) / "frames"))
     for (const auto& e : fs::directory_iterator(fs::path(dir) / "frames")) fs::remove(e.path(), ec);
@@ -41,15 +42,68 @@ void RunOutput::write_frame(const Simulation& sim) {
   ++frame_;
 }
 
+void RunOutput::header_names(const Simulation& sim) {
+  species_names_.clear();
+  for (int s = 0; s < sim.materials().count(); ++s) species_names_.push_back(sim.materials().species(s).name);
+}
+
+void RunOutput::save(BinaryWriter& w) {
+  ts_.flush();
+  w.put(frame_);
+  w.put<std::uint64_t>(particle_entries_.size());
+  for (std::size_t k = 0; k < particle_entries_.size(); ++k) {
+    w.put(particle_entries_[k].time);
+    w.put_string(particle_entries_[k].file);
+    w.put_string(wall_entries_[k].file);
+  }
+  w.put<std::uint64_t>(static_cast<std::uint64_t>(ts_.tellp()));
+}
+
+void RunOutput::load(BinaryReader& r, const Simulation& sim) {
+  r.get(frame_);
+  const auto n = r.get<std::uint64_t>();
+  particle_entries_.clear();
+  wall_entries_.clear();
+  for (std::uint64_t k = 0; k < n; ++k) {
+    const double t = r.get<double>();
+    particle_entries_.push_back({t, r.get_string(), 0});
+    wall_entries_.push_back({t, r.get_string(), 0});
+  }
+  const auto ts_size = r.get<std::uint64_t>();
+  header_names(sim);
+  const fs::path ts = fs::path(dir_) / "timeseries.csv";
+  std::error_code ec;
+  if (!fs::exists(ts) || fs::file_size(ts) < ts_size)
+    throw RunError(fmt::format("'{}' is shorter than at the checkpoint; cannot resume", ts.string()));
+  fs::resize_file(ts, ts_size, ec);
+  if (ec) throw RunError(fmt::format("cannot truncate '{}': {}", ts.string(), ec.message()));
+  ts_.open(ts, std::ios::app);
+  if (!ts_) throw RunError(fmt::format("cannot append to '{}'", ts.string()));
+  // Frames written after the checkpoint belong to a future that is redone.
+  if (vtk_ && fs::exists(fs::path(dir_) / "frames"))
+    for (const auto& e : fs::directory_iterator(fs::path(dir_) / "frames")) {
+      const std::string name = e.path().filename().string();
+      if (e.path().extension() == ".tmp") {
+        fs::remove(e.path(), ec);
+        continue;
+      }
+      const auto us = name.find('_'), dot = name.find('.');
+      if (us == std::string::npos || dot == std::string::npos) continue;
+      if (std::stoi(name.substr(us + 1, dot - us - 1)) >= frame_) fs::remove(e.path(), ec);
+    }
+  if (vtk_) {
+    write_pvd((fs::path(dir_) / "particles.pvd").string(), particle_entries_);
+    write_pvd((fs::path(dir_) / "walls.pvd").string(), wall_entries_);
+  }
+}
+
 void RunOutput::open_timeseries(const Simulation& sim) {
   ts_.open(fs::path(dir_) / "timeseries.csv");
-  if (!ts_) throw RunError(fmt::format("cannot write '{}/timeseries.csv'", dir_));
+  if (!ts_) throw OutputError(fmt::format("cannot write '{}/timeseries.csv'", dir_));
   ts_ << "step,time_s,stage,particles,lost_particles,kinetic_energy_J,particle_contacts,wall_contacts,"
          "coordination_number,max_overlap_ratio";
-  for (int s = 0; s < sim.materials().count(); ++s) {
-    species_names_.push_back(sim.materials().species(s).name);
-    ts_ << ",mean_z_" << species_names_.back() << "_m,count_" << species_names_.back();
-  }
+  header_names(sim);
+  for (const auto& name : species_names_) ts_ << ",mean_z_" << name << "_m,count_" << name;
   for (const Wall& w : sim.walls()) ts_ << ",wall_" << w.name << "_fx_N,wall_" << w.name << "_fy_N,wall_" << w.name << "_fz_N";
   ts_ << "\n";
   ts_.flush();
@@ -72,7 +126,7 @@ void RunOutput::write_timeseries_row(const Simulation& sim, const std::string& s
   for (const Wall& w : sim.walls()) ts_ << fmt::format(",{:.9g},{:.9g},{:.9g}", w.force.x, w.force.y, w.force.z);
   ts_ << "\n";
   ts_.flush();
-  if (!ts_) throw RunError(fmt::format("writing '{}/timeseries.csv' failed (disk full?)", dir_));
+  if (!ts_) throw OutputError(fmt::format("writing '{}/timeseries.csv' failed (disk full?)", dir_));
 }
 
 void RunOutput::write_final_state(const Simulation& sim) {

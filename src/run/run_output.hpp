@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/binary_io.hpp"
 #include "io/vtk_writer.hpp"
 #include "sim/simulation.hpp"
 
@@ -30,7 +31,15 @@ struct StageReport {
 
 class RunOutput {
  public:
-  RunOutput(const std::string& dir, bool vtk);
+  // A fresh run clears the folder's earlier output; a resumed one keeps it
+  // and is then brought back to a checkpoint with load().
+  RunOutput(const std::string& dir, bool vtk, bool resume = false);
+
+  // What the output looked like at a checkpoint: frames written, collection
+  // entries, length of the time series. load() also truncates the time series
+  // and deletes frames written after the checkpoint, then reopens for append.
+  void save(BinaryWriter& w);
+  void load(BinaryReader& r, const Simulation& sim);
 
   void write_frame(const Simulation& sim);
   void open_timeseries(const Simulation& sim);
@@ -50,6 +59,7 @@ class RunOutput {
   std::vector<PvdEntry> particle_entries_, wall_entries_;
   std::ofstream ts_;
   std::vector<std::string> species_names_;
+  void header_names(const Simulation& sim);
 };
 
 }  // namespace demix

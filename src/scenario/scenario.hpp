@@ -56,8 +56,20 @@ struct OutputConfig {
   bool vtk = true;
 };
 
+struct CheckpointConfig {
+  double interval = 0;         // simulated s between checkpoints; 0 = none by simulated time
+  double wall_interval = 600;  // wall-clock s between checkpoints; 0 = none by wall time
+};
+
+struct GuardConfig {
+  double max_overlap = 0.3;  // stop when an overlap exceeds this share of the smaller radius
+  bool stop_on_lost = false; // stop (rather than remove and count) when a particle leaves the domain
+  bool energy_check = true;  // stop when energy grows with no energy input
+};
+
 struct Scenario {
   std::string file;
+  std::uint64_t source_hash = 0;  // FNV-1a of the file's text: checkpoints belong to it
   std::string name;
   std::uint64_t seed = 1;
   double time_step = 0;
@@ -69,6 +81,8 @@ struct Scenario {
   std::optional<InitialState> initial;
   std::vector<StageConfig> stages;
   OutputConfig output;
+  CheckpointConfig checkpoint;
+  GuardConfig guards;
   std::vector<std::string> warnings;
 };
 

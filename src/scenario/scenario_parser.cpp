@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "fmt/format.h"
+#include "io/binary_io.hpp"
 #include "scenario/parse_parts.hpp"
 
 namespace demix {
@@ -159,6 +160,23 @@ void output(const TomlReader& root, Scenario& sc) {
   t->finish();
 }
 
+void checkpoint_and_guards(const TomlReader& root, Scenario& sc) {
+  if (auto t = root.table("checkpoint")) {
+    sc.checkpoint.interval = t->number("interval", 0);
+    t->non_negative("interval", sc.checkpoint.interval);
+    sc.checkpoint.wall_interval = t->number("wall_interval", 600);
+    t->non_negative("wall_interval", sc.checkpoint.wall_interval);
+    t->finish();
+  }
+  if (auto t = root.table("guards")) {
+    sc.guards.max_overlap = t->number("max_overlap", 0.3);
+    t->in_range("max_overlap", sc.guards.max_overlap, 0, true, 2, false);
+    sc.guards.stop_on_lost = t->choice("on_lost", {"remove", "stop"}, "remove") == "stop";
+    sc.guards.energy_check = t->boolean("energy_check", true);
+    t->finish();
+  }
+}
+
 Scenario parse_root(const toml::table& tbl, const std::string& file) {
   Scenario sc;
   sc.file = file;
@@ -180,6 +198,7 @@ Scenario parse_root(const toml::table& tbl, const std::string& file) {
   initial(root, sc);
   initial_species(root, sc);
   output(root, sc);
+  checkpoint_and_guards(root, sc);
   std::set<std::string> stage_names;
   for (const auto& s : root.tables("stage")) {
     StageConfig st = parse::stage(s, sc);
@@ -201,7 +220,9 @@ Scenario parse_scenario(const std::string& text, const std::string& file_name) {
     SourcePlace p{file_name, static_cast<int>(e.source().begin.line), static_cast<int>(e.source().begin.column), ""};
     throw InputError(p, fmt::format("TOML syntax error: {}", e.description()));
   }
-  return parse_root(tbl, file_name);
+  Scenario sc = parse_root(tbl, file_name);
+  sc.source_hash = fnv1a(text.data(), text.size());
+  return sc;
 }
 
 Scenario load_scenario(const std::string& path) {

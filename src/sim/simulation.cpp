@@ -43,12 +43,14 @@ void Simulation::refresh_wall_poses() {
 }
 
 void Simulation::remove_escaped() {
+  last_removed_.clear();
   if (!domain_) return;
   std::vector<char> keep(particles_.size(), 1);
   bool any = false;
   for (std::size_t i = 0; i < particles_.size(); ++i)
     if (!domain_->contains(particles_.x[i])) {
       keep[i] = 0;
+      last_removed_.push_back({particles_.id[i], particles_.x[i]});
       any = true;
     }
   if (!any) return;

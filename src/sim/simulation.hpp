@@ -74,7 +74,18 @@ class Simulation {
   Vec3 gravity() const { return gravity_; }
   const StepStats& stats() const { return stats_; }
   std::size_t lost_particles() const { return lost_; }
+  // Particles removed by the last step (they left the domain).
+  struct Removed {
+    std::int64_t id;
+    Vec3 x;
+  };
+  const std::vector<Removed>& last_removed() const { return last_removed_; }
   const NeighborList& neighbors() const { return nlist_; }
+
+  // Exact state for checkpoints (materials and settings come from the
+  // scenario and are not saved): a restored simulation continues bit for bit.
+  void save_state(BinaryWriter& w) const;  // simulation_state.cpp
+  void load_state(BinaryReader& r);
 
   double kinetic_energy() const;  // translational + rotational, J
   Vec3 momentum() const;
@@ -129,6 +140,7 @@ class Simulation {
   std::int64_t step_ = 0;
   std::int64_t next_id_ = 1;
   std::size_t lost_ = 0;
+  std::vector<Removed> last_removed_;
   StepStats stats_;
 };
 

@@ -1,0 +1,458 @@
+// The stage loop of a run, resumable: everything that decides what happens
+// next (stage, step within it, pours, random numbers, output written) lives in
+// the simulation or in StageRunner's members, and both go into checkpoints.
+#include <csignal>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "fmt/format.h"
+#include "io/atomic_file.hpp"
+#include "io/progress.hpp"
+#include "run/run.hpp"
+#include "run/guards.hpp"
+
+namespace demix {
+namespace {
+
+namespace fs = std::filesystem;
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+constexpr char kMagic[8] = {'D', 'E', 'M', 'I', 'X', 'C', 'K', '1'};
+constexpr std::uint32_t kFormat = 1;
+
+struct PourState {
+  double next_time = 0;
+  double poured = 0;
+  std::vector<double> mass_due;
+  bool done = false;
+};
+
+
+void run_pour(Simulation& sim, const PourSpec& pour, PourState& ps, double stage_time, Rng& rng,
+              std::vector<std::string>& warnings) {
+  if (ps.done || stage_time + 1e-12 < ps.next_time) return;
+  ps.next_time += pour.interval;
+  const InsertSpec& spec = pour.insert;
+  // Mass fractions of each component (convert number fractions by mean mass).
+  std::vector<double> share;
+  double total = 0;
+  for (const auto& c : spec.components) {
+    const double m = spec.basis == FractionBasis::Mass
+                         ? c.fraction
+                         : c.fraction * c.size.mean_volume() * sim.materials().species(c.species).density;
+    share.push_back(m);
+    total += m;
+  }
+  double batch = pour.mass_rate * pour.interval;
+  if (pour.total_mass > 0) batch = std::min(batch, pour.total_mass - ps.poured);
+  for (std::size_t c = 0; c < share.size(); ++c) ps.mass_due[c] += batch * share[c] / total;
+  std::vector<PlannedParticle> plan = plan_by_mass(spec, sim.materials(), ps.mass_due, rng);
+  std::vector<PlannedParticle> left;
+  const InsertResult res = place_particles(sim, spec, plan, rng, false, &left);
+  ps.poured += res.mass;
+  if (!left.empty()) {
+    // The feed region is still full: carry the mass over to the next batch.
+    for (const auto& q : left) {
+      const auto& comp = spec.components[q.component];
+      ps.mass_due[q.component] += sim.materials().species(comp.species).density * 3.14159265358979323846 / 6 *
+                                  q.diameter * q.diameter * q.diameter;
+    }
+    if (warnings.empty() || warnings.back().find(spec.name) == std::string::npos) {
+      warnings.push_back(fmt::format("pour '{}': the feed region could not take a whole batch at t = {:.4g} s; "
+                                     "the rest is carried over (the achieved rate is below mass_rate)",
+                                     spec.name, sim.time()));
+      std::fprintf(stderr, "warning: %s\n", warnings.back().c_str());
+    }
+  }
+  if (pour.total_mass > 0 && ps.poured >= pour.total_mass * (1 - 1e-9)) ps.done = true;
+}
+
+
+class StageRunner {
+ public:
+  StageRunner(const Scenario& sc, const RunOptions& opt)
+      : sc_(sc), opt_(opt), out_(opt.out_dir, sc.output.vtk, opt.resume), rng_(sc.seed),
+        guards_(sc.guards), progress_(opt.progress) {}
+
+  RunReport run();
+
+ private:
+  void start_fresh();
+  void resume();
+  void run_stage_actions(const StageConfig& st);
+  bool stage_loop(const StageConfig& st);  // false when interrupted
+  void finish_stage(const StageConfig& st);
+  void refresh_skin();
+  void checkpoint();
+  void summary(const std::string& status, const std::string& error);
+  std::string checkpoint_path() const { return (fs::path(opt_.out_dir) / "checkpoint.bin").string(); }
+
+  const Scenario& sc_;
+  const RunOptions& opt_;
+  RunOutput out_;
+  Simulation sim_;
+  Rng rng_;
+  Guards guards_;
+  Progress progress_;
+  RunReport report_;
+  nlohmann::json extra_;
+  long long ts_every_ = 100;
+  // Position in the run.
+  std::uint64_t stage_ = 0;       // index of the current stage
+  bool stage_started_ = false;    // its actions have run
+  long long k_ = 0;               // steps done in it
+  double stage_start_ = 0;        // simulated time at its start
+  StageReport rep_;               // its report so far
+  std::vector<PourState> pours_;
+  double next_checkpoint_time_ = 0;
+  std::chrono::steady_clock::time_point last_checkpoint_wall_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point stage_t0_ = std::chrono::steady_clock::now();
+};
+
+void StageRunner::refresh_skin() {
+  if (sc_.skin > 0) {
+    sim_.set_skin(sc_.skin);
+    return;
+  }
+  double rmin = 0;
+  for (double r : sim_.particles().radius) rmin = rmin == 0 ? r : std::min(rmin, r);
+  if (rmin > 0 && (sim_.neighbors().skin() == 0 || 0.4 * rmin < sim_.neighbors().skin())) sim_.set_skin(0.4 * rmin);
+}
+
+void StageRunner::summary(const std::string& status, const std::string& error) {
+  out_.write_summary(sc_.file, status, error, report_.stages, report_.warnings, extra_);
+}
+
+void StageRunner::start_fresh() {
+  sim_ = build_simulation(sc_, report_.warnings);
+  sim_.set_threads(opt_.threads);
+  const TimeStepAdvice adv = advise_time_step(sc_, sim_);
+  extra_["rayleigh_time"] = adv.rayleigh_time;
+  for (const auto& w : adv.warnings) {
+    report_.warnings.push_back(w);
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
+  }
+  refresh_skin();
+  sim_.compute_forces();
+  out_.open_timeseries(sim_);
+  out_.write_timeseries_row(sim_, sc_.stages.front().name);
+  out_.write_frame(sim_);
+  next_checkpoint_time_ = sc_.checkpoint.interval;
+}
+
+void StageRunner::checkpoint() {
+  BinaryWriter w;
+  sim_.save_state(w);
+  w.put_string(rng_.state());
+  w.put(stage_);
+  w.put(stage_started_);
+  w.put(k_);
+  w.put(stage_start_);
+  w.put_string(rep_.name);
+  w.put(rep_.particle_steps);
+  const double wall_so_far =
+      rep_.wall_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_t0_).count();
+  w.put(wall_so_far);
+  w.put<std::uint64_t>(pours_.size());
+  for (const auto& p : pours_) {
+    w.put(p.next_time);
+    w.put(p.poured);
+    w.put_vector(p.mass_due);
+    w.put(p.done);
+  }
+  w.put<std::uint64_t>(report_.stages.size());
+  for (const auto& s : report_.stages) {
+    w.put_string(s.name);
+    w.put(s.steps);
+    w.put(s.sim_time);
+    w.put(s.wall_seconds);
+    w.put(s.particle_steps);
+    w.put_string(s.end_reason);
+  }
+  w.put<std::uint64_t>(report_.warnings.size());
+  for (const auto& s : report_.warnings) w.put_string(s);
+  w.put_string(extra_.dump());
+  w.put(next_checkpoint_time_);
+  guards_.save(w);
+  out_.save(w);
+  const std::vector<char>& payload = w.bytes();
+  const std::uint64_t sum = fnv1a(payload.data(), payload.size());
+  const std::string version = DEMIX_VERSION;
+  write_atomically(checkpoint_path(), [&](std::ostream& os) {
+    os.write(kMagic, sizeof kMagic);
+    os.write(reinterpret_cast<const char*>(&kFormat), sizeof kFormat);
+    const std::uint64_t vlen = version.size();
+    os.write(reinterpret_cast<const char*>(&vlen), sizeof vlen);
+    os.write(version.data(), static_cast<std::streamsize>(vlen));
+    os.write(reinterpret_cast<const char*>(&sc_.source_hash), sizeof sc_.source_hash);
+    const std::uint64_t n = payload.size();
+    os.write(reinterpret_cast<const char*>(&n), sizeof n);
+    os.write(payload.data(), static_cast<std::streamsize>(n));
+    os.write(reinterpret_cast<const char*>(&sum), sizeof sum);
+  });
+  last_checkpoint_wall_ = std::chrono::steady_clock::now();
+}
+
+void StageRunner::resume() {
+  const std::string path = checkpoint_path();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RunError(fmt::format("cannot resume: no checkpoint '{}'", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string data = ss.str();
+  BinaryReader head(data.data(), data.size());
+  char magic[8];
+  for (char& c : magic) c = head.get<char>();
+  if (std::string(magic, 8) != std::string(kMagic, 8))
+    throw RunError(fmt::format("'{}' is not a demix checkpoint", path));
+  if (head.get<std::uint32_t>() != kFormat) throw RunError(fmt::format("'{}' has an unknown checkpoint format", path));
+  const std::string version = head.get_string();
+  if (version != DEMIX_VERSION)
+    throw RunError(fmt::format("'{}' was written by demix {}, this is demix {}; resume with the same version", path,
+                               version, DEMIX_VERSION));
+  if (head.get<std::uint64_t>() != sc_.source_hash)
+    throw RunError(fmt::format("'{}' belongs to another scenario (the file '{}' changed since the checkpoint); "
+                               "resume with the scenario as it was",
+                               path, sc_.file));
+  const auto n = head.get<std::uint64_t>();
+  std::string payload;
+  try {
+    payload.resize(n);
+    for (char& c : payload) c = head.get<char>();
+  } catch (const RunError&) {
+    throw RunError(fmt::format("'{}' is truncated", path));
+  }
+  if (head.get<std::uint64_t>() != fnv1a(payload.data(), payload.size()))
+    throw RunError(fmt::format("'{}' is corrupt (checksum mismatch)", path));
+
+  sim_ = build_simulation(sc_, report_.warnings);
+  sim_.set_threads(opt_.threads);
+  report_.warnings.clear();
+  BinaryReader r(payload.data(), payload.size());
+  sim_.load_state(r);
+  rng_.set_state(r.get_string());
+  r.get(stage_);
+  r.get(stage_started_);
+  r.get(k_);
+  r.get(stage_start_);
+  rep_ = StageReport{};
+  rep_.name = r.get_string();
+  r.get(rep_.particle_steps);
+  r.get(rep_.wall_seconds);
+  pours_.resize(r.get<std::uint64_t>());
+  for (auto& p : pours_) {
+    r.get(p.next_time);
+    r.get(p.poured);
+    r.get_vector(p.mass_due);
+    r.get(p.done);
+  }
+  report_.stages.resize(r.get<std::uint64_t>());
+  for (auto& s : report_.stages) {
+    s.name = r.get_string();
+    r.get(s.steps);
+    r.get(s.sim_time);
+    r.get(s.wall_seconds);
+    r.get(s.particle_steps);
+    s.end_reason = r.get_string();
+  }
+  report_.warnings.resize(r.get<std::uint64_t>());
+  for (auto& s : report_.warnings) s = r.get_string();
+  extra_ = nlohmann::json::parse(r.get_string());
+  r.get(next_checkpoint_time_);
+  guards_.load(r);
+  out_.load(r, sim_);
+  if (!r.done()) throw RunError(fmt::format("'{}' has trailing data; it is corrupt", path));
+  std::fprintf(stderr, "resumed from %s at t = %.6g s (stage '%s', step %lld)\n", path.c_str(), sim_.time(),
+               stage_ < sc_.stages.size() ? sc_.stages[stage_].name.c_str() : "-", k_);
+}
+
+void StageRunner::run_stage_actions(const StageConfig& st) {
+  for (const StageAction& a : st.actions) {
+    if (a.kind == StageAction::Kind::Insert) {
+      insert(sim_, a.insert, rng_);
+      continue;
+    }
+    Wall& w = sim_.walls()[sim_.find_wall(a.wall)];
+    if (a.kind == StageAction::Kind::RemoveWall) {
+      w.active = false;
+    } else if (a.kind == StageAction::Kind::AddWall) {
+      w.active = true;
+    } else {
+      // The new motion starts from where the old one left the wall.
+      w.bake_pose();
+      const Vec3 pivot = w.motion.pivot;
+      w.motion = a.motion;
+      if (w.motion.type != MotionType::Rotation) w.motion.pivot = pivot;
+      w.motion.start_time = sim_.time();
+      w.pose = pose_at(w.motion, sim_.time());
+    }
+    sim_.walls_changed();
+  }
+  refresh_skin();
+  sim_.compute_forces();
+  pours_.assign(st.pours.size(), PourState{});
+  for (std::size_t k = 0; k < st.pours.size(); ++k) pours_[k].mass_due.assign(st.pours[k].insert.components.size(), 0);
+  guards_.reset_energy();
+}
+
+bool StageRunner::stage_loop(const StageConfig& st) {
+  const double frame_dt = st.frame_interval ? *st.frame_interval : sc_.output.frame_interval;
+  const long long frame_every = frame_dt > 0 ? std::max(1LL, std::llround(frame_dt / sc_.time_step)) : 0;
+  long long target_steps = -1;
+  if (st.end.kind == StageEnd::Kind::Time) target_steps = std::llround(st.end.time / sc_.time_step);
+  if (st.end.kind == StageEnd::Kind::Steps) target_steps = st.end.steps;
+  const bool by_energy = st.end.kind == StageEnd::Kind::KineticEnergyBelow;
+  const long long max_steps = by_energy ? std::llround(st.end.max_time / sc_.time_step) : target_steps;
+  const long long min_steps = std::llround(st.end.min_time / sc_.time_step);
+  const bool energy_input = !st.pours.empty();
+  stage_t0_ = std::chrono::steady_clock::now();
+  const long long k0 = k_;
+  for (;;) {
+    if (g_stop_signal) return false;
+    if (sc_.checkpoint.interval > 0 && sim_.time() >= next_checkpoint_time_ - 1e-12) {
+      while (next_checkpoint_time_ <= sim_.time() + 1e-12) next_checkpoint_time_ += sc_.checkpoint.interval;
+      checkpoint();
+    } else if (sc_.checkpoint.wall_interval > 0 &&
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint_wall_).count() >
+                   sc_.checkpoint.wall_interval) {
+      checkpoint();
+    }
+    if (by_energy) {
+      // Never at step 0: freshly inserted particles are at rest.
+      if (k_ > 0 && k_ >= min_steps && k_ % 100 == 0 && sim_.kinetic_energy() < st.end.energy) {
+        rep_.end_reason = fmt::format("kinetic energy {:.3g} J below {:.3g} J", sim_.kinetic_energy(), st.end.energy);
+        return true;
+      }
+      if (k_ >= max_steps)
+        throw RunError(fmt::format("stage '{}': kinetic energy still {:.3g} J after max_time = {:.4g} s "
+                                   "(threshold {:.3g} J); raise max_time or the threshold",
+                                   st.name, sim_.kinetic_energy(), st.end.max_time, st.end.energy));
+    } else if (k_ >= target_steps) {
+      rep_.end_reason = st.end.kind == StageEnd::Kind::Time ? "time reached" : "steps reached";
+      return true;
+    }
+    for (std::size_t q = 0; q < st.pours.size(); ++q) {
+      const std::size_t before = sim_.particles().size();
+      run_pour(sim_, st.pours[q], pours_[q], sim_.time() - stage_start_, rng_, report_.warnings);
+      if (sim_.particles().size() != before) {
+        refresh_skin();
+        sim_.compute_forces();
+      }
+    }
+    const std::size_t lost_before = sim_.lost_particles();
+    sim_.step();
+    ++k_;
+    rep_.particle_steps += static_cast<double>(sim_.particles().size());
+    guards_.after_step(sim_, st.name, lost_before, energy_input);
+    if (k_ % ts_every_ == 0) out_.write_timeseries_row(sim_, st.name);
+    if (frame_every > 0 && k_ % frame_every == 0) out_.write_frame(sim_);
+    if ((k_ & 63) == 0) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_t0_).count();
+      const double frac = max_steps > 0 ? double(k_) / double(max_steps) : -1;
+      progress_.update(st.name, static_cast<int>(stage_), static_cast<int>(sc_.stages.size()), sim_.step_count(),
+                       sim_.time(), by_energy ? -1 : frac, el > 0 ? double(k_ - k0) / el : 0,
+                       el + rep_.wall_seconds > 0 ? rep_.particle_steps / (el + rep_.wall_seconds) : 0);
+    }
+  }
+}
+
+void StageRunner::finish_stage(const StageConfig& st) {
+  progress_.finish_line();
+  rep_.name = st.name;
+  rep_.steps = k_;
+  rep_.sim_time = sim_.time() - stage_start_;
+  rep_.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_t0_).count();
+  if (k_ % ts_every_ != 0) out_.write_timeseries_row(sim_, st.name);
+  const double frame_dt = st.frame_interval ? *st.frame_interval : sc_.output.frame_interval;
+  const long long frame_every = frame_dt > 0 ? std::max(1LL, std::llround(frame_dt / sc_.time_step)) : 0;
+  if (frame_every == 0 || k_ % frame_every != 0) out_.write_frame(sim_);
+  report_.stages.push_back(rep_);
+  std::fprintf(stderr, "stage '%s': %lld steps, %.4g s simulated, %.3g s wall, %.3g particle-steps/s (%s)\n",
+               rep_.name.c_str(), rep_.steps, rep_.sim_time, rep_.wall_seconds,
+               rep_.wall_seconds > 0 ? rep_.particle_steps / rep_.wall_seconds : 0.0, rep_.end_reason.c_str());
+  extra_["particles"] = sim_.particles().size();
+  extra_["lost_particles"] = sim_.lost_particles();
+  extra_["frames"] = out_.frames();
+}
+
+RunReport StageRunner::run() {
+  extra_["threads"] = opt_.threads;
+  extra_["time_step"] = sc_.time_step;
+  ts_every_ = sc_.output.timeseries_interval > 0
+                  ? std::max(1LL, std::llround(sc_.output.timeseries_interval / sc_.time_step))
+                  : 100;
+  g_stop_signal = 0;
+  auto old_int = std::signal(SIGINT, on_stop_signal);
+  auto old_term = std::signal(SIGTERM, on_stop_signal);
+  struct Restore {
+    decltype(old_int) a, b;
+    ~Restore() {
+      std::signal(SIGINT, a);
+      std::signal(SIGTERM, b);
+    }
+  } restore{old_int, old_term};
+  try {
+    if (opt_.resume) {
+      resume();
+    } else {
+      start_fresh();
+    }
+    for (; stage_ < sc_.stages.size(); ++stage_) {
+      const StageConfig& st = sc_.stages[stage_];
+      if (!stage_started_) {
+        k_ = 0;
+        stage_start_ = sim_.time();
+        rep_ = StageReport{};
+        rep_.name = st.name;
+        run_stage_actions(st);
+        stage_started_ = true;
+      }
+      if (!stage_loop(st)) {
+        progress_.finish_line();
+        checkpoint();
+        summary("interrupted", fmt::format("stopped by signal {} at t = {:.6g} s; resume with --resume {}",
+                                           int(g_stop_signal), sim_.time(), opt_.out_dir));
+        throw Interrupted(fmt::format("interrupted by signal {}; checkpoint written to {}", int(g_stop_signal),
+                                      checkpoint_path()));
+      }
+      finish_stage(st);
+      stage_started_ = false;
+      summary("running", "");
+    }
+    out_.write_final_state(sim_);
+    summary("ok", "");
+  } catch (const Interrupted&) {
+    throw;
+  } catch (const OutputError& e) {
+    // The state is sound, only the disk is not: leave a checkpoint if it fits.
+    try {
+      if (stage_started_) checkpoint();
+    } catch (const std::exception&) {
+    }
+    try {
+      summary("failed", e.what());
+    } catch (const std::exception&) {
+    }
+    throw;
+  } catch (const std::exception& e) {
+    summary("failed", e.what());
+    throw;
+  }
+  return report_;
+}
+
+}  // namespace
+
+RunReport run_scenario(const Scenario& sc, const RunOptions& opt) {
+  StageRunner runner(sc, opt);
+  return runner.run();
+}
+
+}  // namespace demix
