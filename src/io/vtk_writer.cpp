@@ -103,6 +103,8 @@ void tessellate(const Wall& w, int wall_index, double extent, Vec3 centre, Trian
     out.tris.push_back({a, c, d});
     out.wall.push_back(wall_index);
     out.wall.push_back(wall_index);
+    out.stress.push_back(0.0);
+    out.stress.push_back(0.0);
   };
   auto rect = [&](Vec3 c, Vec3 u, Vec3 v, double hu, double hv) {
     const int a = add_point(c - u * hu - v * hv), b = add_point(c + u * hu - v * hv);
@@ -123,6 +125,17 @@ void tessellate(const Wall& w, int wall_index, double extent, Vec3 centre, Trian
       quad(a, b, b + 1, a + 1);
     }
   };
+  if (w.mesh) {
+    const TriangleMesh& m = w.mesh->mesh();
+    const auto first = static_cast<int>(out.points.size());
+    for (const Vec3& v : m.vertices) add_point(v);
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+      const auto& tri = m.triangles[t];
+      out.tris.push_back({first + tri[0], first + tri[1], first + tri[2]});
+      out.wall.push_back(wall_index);
+      out.stress.push_back(t < w.triangle_force.size() ? w.triangle_force[t] / w.mesh->area(t) : 0.0);
+    }
+  }
   for (const Primitive& p : w.primitives) {
     switch (p.kind) {
       case PrimitiveKind::Plane: {
@@ -144,6 +157,7 @@ void tessellate(const Wall& w, int wall_index, double extent, Vec3 centre, Trian
         for (int k = 0; k < kSeg; ++k) {
           out.tris.push_back({c, first + k, first + (k + 1) % kSeg});
           out.wall.push_back(wall_index);
+          out.stress.push_back(0.0);
         }
         break;
       }
@@ -168,6 +182,7 @@ void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, do
         << "<PolyData>\n<Piece NumberOfPoints=\"" << t.points.size() << "\" NumberOfPolys=\"" << t.tris.size()
         << "\">\n<CellData Scalars=\"wall\">\n";
     data_array(out, "wall", 1, std::vector<std::int32_t>(t.wall.begin(), t.wall.end()));
+    data_array(out, "normal_stress_Pa", 1, t.stress);
     out << "</CellData>\n<Points>\n";
     data_array(out, "Points", 3, flatten(t.points));
     out << "</Points>\n<Polys>\n";

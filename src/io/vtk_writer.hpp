@@ -27,6 +27,7 @@ struct Triangles {
   std::vector<Vec3> points;
   std::vector<std::array<int, 3>> tris;
   std::vector<int> wall;  // wall index per triangle
+  std::vector<double> stress;  // normal stress per triangle (Pa; mesh walls only, else 0)
 };
 void tessellate(const Wall& w, int wall_index, double extent, Vec3 centre, Triangles& out);
 

@@ -10,10 +10,12 @@ namespace demix {
 
 int Simulation::add_wall(Wall w) {
   wall_prim_offset_.push_back(wall_hist_.size());
-  for (std::size_t k = 0; k < w.primitives.size(); ++k) {
+  for (std::size_t k = 0; k < w.slots(); ++k) {
     wall_hist_.emplace_back(particles_.size(), ContactHistory{});
     wall_touching_.emplace_back(particles_.size(), 0);
+    wall_slot_normal_.emplace_back(particles_.size(), Vec3{});
   }
+  if (w.mesh) w.triangle_force.assign(w.mesh->mesh().size(), 0.0);
   w.pose = pose_at(w.motion, time_);
   walls_.push_back(std::move(w));
   return static_cast<int>(walls_.size()) - 1;
@@ -32,6 +34,7 @@ std::size_t Simulation::add_particle(int species, double radius, Vec3 x, Vec3 v,
   const std::size_t slot = particles_.add(id, species, radius, rho, x, v);
   for (auto& h : wall_hist_) h.push_back({});
   for (auto& t : wall_touching_) t.push_back(0);
+  for (auto& s : wall_slot_normal_) s.push_back({});
   nlist_.invalidate();
   return slot;
 }
@@ -59,14 +62,17 @@ void Simulation::remove_escaped() {
   for (std::size_t w = 0; w < wall_hist_.size(); ++w) {
     auto& hist = wall_hist_[w];
     auto& touching = wall_touching_[w];
+    auto& normal = wall_slot_normal_[w];
     std::size_t n = 0;
     for (std::size_t i = 0; i < map.size(); ++i)
       if (map[i] >= 0) {
         hist[n] = hist[i];
+        normal[n] = normal[i];
         touching[n++] = touching[i];
       }
     hist.resize(n);
     touching.resize(n);
+    normal.resize(n);
   }
   nlist_.remap(map);
 }
@@ -112,9 +118,11 @@ void Simulation::sort_spatially() {
   for (std::size_t w = 0; w < wall_hist_.size(); ++w) {
     auto h = wall_hist_[w];
     auto t = wall_touching_[w];
+    auto s = wall_slot_normal_[w];
     for (std::size_t k = 0; k < n; ++k) {
       wall_hist_[w][k] = h[order[k]];
       wall_touching_[w][k] = t[order[k]];
+      wall_slot_normal_[w][k] = s[order[k]];
     }
   }
   nlist_.remap(map);

@@ -110,6 +110,7 @@ class Simulation {
   void particle_forces(double history_dt);           // pair_forces.cpp
   void wall_forces(double history_dt);               // wall_forces.cpp
   void build_wall_candidates();                      // wall_forces.cpp
+  void mesh_wall_forces(std::size_t w, double history_dt, std::size_t& contacts, double& max_ratio);
   bool wall_is_static(const Wall& w) const;          // wall_forces.cpp
 
   MaterialTable materials_;
@@ -118,6 +119,7 @@ class Simulation {
   std::vector<std::size_t> wall_prim_offset_;
   std::vector<std::vector<ContactHistory>> wall_hist_;  // [primitive][particle]
   std::vector<std::vector<std::uint8_t>> wall_touching_;  // [primitive][particle]: history live
+  std::vector<std::vector<Vec3>> wall_slot_normal_;       // [slot][particle]: mesh contact normal, for matching
   // Per-pair results of the threaded pair loop, and per-chunk wall sums.
   // Reactions a thread's pair sweep leaves for particles of a higher range.
   struct Parked {

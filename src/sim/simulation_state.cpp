@@ -27,12 +27,19 @@ void Simulation::save_state(BinaryWriter& w) const {
     w.put(wall.pose);
     w.put(wall.force);
     w.put(wall.torque);
+    w.put<std::uint8_t>(wall.mesh ? 1 : 0);
+    if (wall.mesh) {
+      w.put_vector(wall.mesh->mesh().vertices);
+      w.put_vector(wall.mesh->mesh().triangles);
+      w.put_vector(wall.triangle_force);
+    }
   }
   w.put_vector(wall_prim_offset_);
   w.put<std::uint64_t>(wall_hist_.size());
   for (std::size_t k = 0; k < wall_hist_.size(); ++k) {
     w.put_vector(wall_hist_[k]);
     w.put_vector(wall_touching_[k]);
+    w.put_vector(wall_slot_normal_[k]);
   }
   w.put<std::uint64_t>(wall_candidates_.size());
   for (const auto& c : wall_candidates_) w.put_vector(c);
@@ -69,13 +76,22 @@ void Simulation::load_state(BinaryReader& r) {
     r.get(wall.pose);
     r.get(wall.force);
     r.get(wall.torque);
+    if (r.get<std::uint8_t>()) {
+      TriangleMesh m;
+      r.get_vector(m.vertices);
+      r.get_vector(m.triangles);
+      wall.mesh = std::make_shared<const MeshSurface>(std::move(m));
+      r.get_vector(wall.triangle_force);
+    }
   }
   r.get_vector(wall_prim_offset_);
   wall_hist_.resize(r.get<std::uint64_t>());
   wall_touching_.resize(wall_hist_.size());
+  wall_slot_normal_.resize(wall_hist_.size());
   for (std::size_t k = 0; k < wall_hist_.size(); ++k) {
     r.get_vector(wall_hist_[k]);
     r.get_vector(wall_touching_[k]);
+    r.get_vector(wall_slot_normal_[k]);
   }
   wall_candidates_.resize(r.get<std::uint64_t>());
   for (auto& c : wall_candidates_) r.get_vector(c);

@@ -34,6 +34,12 @@ void Simulation::build_wall_candidates() {
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const Wall& wall = walls_[w];
     if (!wall.active || !wall_is_static(wall)) continue;
+    if (wall.mesh) {
+      auto& list = wall_candidates_[wall_prim_offset_[w]];
+      for (std::size_t i = 0; i < p.size(); ++i)
+        if (wall.mesh->near(p.x[i], p.radius[i] + skin)) list.push_back(static_cast<std::int32_t>(i));
+      continue;
+    }
     for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
       const std::size_t slot = wall_prim_offset_[w] + k;
       auto& list = wall_candidates_[slot];
@@ -60,6 +66,10 @@ void Simulation::wall_forces(double history_dt) {
     wall.force = {};
     wall.torque = {};
     if (!wall.active) continue;
+    if (wall.mesh) {
+      mesh_wall_forces(w, history_dt, contacts, max_ratio);
+      continue;
+    }
     // A wall that became static since the last rebuild has no list yet.
     const bool use_list = wall_is_static(wall) && w < candidates_static_.size() && candidates_static_[w];
     const bool identity = wall.pose.angle == 0 && wall.pose.displacement == Vec3{};
@@ -129,6 +139,88 @@ void Simulation::wall_forces(double history_dt) {
   }
   stats_.wall_contacts = contacts;
   stats_.max_overlap_ratio = std::max(stats_.max_overlap_ratio, max_ratio);
+}
+
+// A mesh wall: each particle's resolved contacts (mesh_surface.hpp) are
+// matched to its contact slots by normal, so that a contact sliding from one
+// triangle to the next keeps its tangential history. Serial, because contacts
+// also add to per-triangle forces.
+void Simulation::mesh_wall_forces(std::size_t w, double history_dt, std::size_t& contacts, double& max_ratio) {
+  Particles& p = particles_;
+  Wall& wall = walls_[w];
+  const MeshSurface& mesh = *wall.mesh;
+  std::fill(wall.triangle_force.begin(), wall.triangle_force.end(), 0.0);
+  const bool use_list = wall_is_static(wall) && w < candidates_static_.size() && candidates_static_[w];
+  const std::size_t base = wall_prim_offset_[w];
+  const std::vector<std::int32_t>& list = wall_candidates_[base];
+  const std::size_t count = use_list ? list.size() : p.size();
+  const bool identity = wall.pose.angle == 0 && wall.pose.displacement == Vec3{};
+  const Vec3 ref = wall.reference_point();
+  const Vec3 sv = wall.pose.surface_velocity;
+  constexpr int K = Wall::kMeshSlots;
+  MeshContact found[K];
+  for (std::size_t q = 0; q < count; ++q) {
+    const std::size_t i = use_list ? static_cast<std::size_t>(list[q]) : q;
+    const double ri = p.radius[i];
+    const int n = mesh.contacts(identity ? p.x[i] : wall.to_local(p.x[i]), ri, found, K);
+    // Match new contacts to slots: a slot in use whose normal is within
+    // about 37 degrees of the new one carries on; otherwise a free slot.
+    int slot_of[K];
+    bool claimed[K] = {false, false, false, false};
+    for (int c = 0; c < n; ++c) {
+      int best = -1;
+      double best_dot = 0.8;
+      for (int s = 0; s < K; ++s) {
+        if (claimed[s] || !wall_touching_[base + s][i]) continue;
+        const double d = dot(wall_slot_normal_[base + s][i], found[c].normal);
+        if (d > best_dot) {
+          best_dot = d;
+          best = s;
+        }
+      }
+      if (best < 0)
+        for (int s = 0; s < K && best < 0; ++s)
+          if (!claimed[s] && !wall_touching_[base + s][i]) best = s;
+      if (best < 0)  // every slot taken: reuse the first unclaimed one
+        for (int s = 0; s < K && best < 0; ++s)
+          if (!claimed[s]) best = s;
+      claimed[best] = true;
+      slot_of[c] = best;
+    }
+    for (int s = 0; s < K; ++s)
+      if (!claimed[s] && wall_touching_[base + s][i]) {
+        wall_hist_[base + s][i] = ContactHistory{};
+        wall_touching_[base + s][i] = 0;
+      }
+    for (int c = 0; c < n; ++c) {
+      const int s = slot_of[c];
+      if (!wall_touching_[base + s][i]) wall_hist_[base + s][i] = ContactHistory{};
+      wall_touching_[base + s][i] = 1;
+      wall_slot_normal_[base + s][i] = found[c].normal;
+      ContactGeometry g;
+      g.normal = identity ? found[c].normal : wall.dir_to_world(found[c].normal);
+      g.overlap = found[c].overlap;
+      g.r_eff = ri;
+      g.m_eff = p.mass[i];
+      g.arm_i = ri;  // rigid-body convention, as for analytic walls
+      g.arm_j = 0;
+      g.inertia_roll = p.inertia[i] + p.mass[i] * ri * ri;
+      const Vec3 cp = identity ? found[c].point : wall.to_world(found[c].point);
+      const Vec3 vw =
+          wall.pose.velocity + cross(wall.pose.angular_velocity, cp - ref) + (sv - g.normal * dot(sv, g.normal));
+      g.v_rel = p.v[i] - cross(p.omega[i] * g.arm_i, g.normal) - vw;
+      g.omega_rel = p.omega[i] - wall.pose.angular_velocity;
+      const ContactResult r =
+          evaluate_contact(materials_.pair(p.species[i], wall.species), g, wall_hist_[base + s][i], history_dt);
+      p.force[i] += r.force;
+      p.torque[i] += r.torque_i;
+      wall.force -= r.force;
+      wall.torque += cross(cp - ref, -r.force) + r.torque_j;
+      wall.triangle_force[found[c].triangle] += std::fabs(r.normal_force);
+      ++contacts;
+      max_ratio = std::max(max_ratio, g.overlap / ri);
+    }
+  }
 }
 
 }  // namespace demix

@@ -109,6 +109,11 @@ void Wall::bake_pose() {
     p.u = dir_to_world(p.u);
     p.v = dir_to_world(p.v);
   }
+  if (mesh) {
+    TriangleMesh moved = mesh->mesh();
+    for (Vec3& v : moved.vertices) v = to_world(v);
+    mesh = std::make_shared<const MeshSurface>(std::move(moved));
+  }
   motion.pivot = motion.pivot + pose.displacement;
   pose = Pose{};
 }

@@ -4,11 +4,13 @@
 // sphere (centre in the wall's own frame, radius), is it in contact, and with
 // what normal, overlap and contact point? Each primitive keeps its own contact
 // history per particle, so a sphere in a box corner has two contacts.
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "walls/mesh_surface.hpp"
 #include "walls/motion.hpp"
 
 namespace demix {
@@ -46,6 +48,13 @@ struct Wall {
   std::string name;
   int species = 0;
   std::vector<Primitive> primitives;
+  // A triangle-mesh wall (STL geometry, built-in devices) has a surface here
+  // and no primitives; it keeps up to kMeshSlots contacts per particle.
+  std::shared_ptr<const MeshSurface> mesh;
+  static constexpr int kMeshSlots = 4;
+  // Normal force on each mesh triangle in the last step (N), for the wall's
+  // normal-stress output.
+  std::vector<double> triangle_force;
   Motion motion;
   bool active = true;
   Pose pose;  // refreshed every step from motion
@@ -62,6 +71,8 @@ struct Wall {
   // pivot moved with the displacement, pose reset), so a new motion starts
   // from where the wall is now.
   void bake_pose();
+  // Contact-history slots this wall needs per particle.
+  std::size_t slots() const { return primitives.size() + (mesh ? kMeshSlots : 0); }
   // Velocity of the wall material at world point p (plus conveyor speed).
   Vec3 velocity_at(const Vec3& p) const;
 };

@@ -1,0 +1,222 @@
+#include "walls/mesh_surface.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace demix {
+namespace {
+
+enum class Feature : std::uint8_t { Face, Edge, Vertex };
+
+struct Closest {
+  Vec3 point;
+  Feature feature;
+  int index;  // edge k (between v[k] and v[k+1]) or vertex k of the triangle
+};
+
+// Closest point on triangle abc to p, with the Voronoi region it lies in
+// (Ericson 2005, sec. 5.1.5, ClosestPtPointTriangle).
+Closest closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return {a, Feature::Vertex, 0};
+  const Vec3 bp = p - b;
+  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return {b, Feature::Vertex, 1};
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return {a + ab * (d1 / (d1 - d3)), Feature::Edge, 0};
+  const Vec3 cp = p - c;
+  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return {c, Feature::Vertex, 2};
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return {a + ac * (d2 / (d2 - d6)), Feature::Edge, 2};
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return {b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))), Feature::Edge, 1};
+  const double denom = 1 / (va + vb + vc);
+  return {a + ab * (vb * denom) + ac * (vc * denom), Feature::Face, 0};
+}
+
+std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
+  if (a > b) std::swap(a, b);
+  return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+}
+
+}  // namespace
+
+void MeshSurface::prepare() {
+  const auto& v = mesh_.vertices;
+  const auto& t = mesh_.triangles;
+  normal_.resize(t.size());
+  area_.resize(t.size());
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    const Vec3 n = cross(v[t[k][1]] - v[t[k][0]], v[t[k][2]] - v[t[k][0]]);
+    area_[k] = 0.5 * norm(n);
+    normal_[k] = normalized(n);
+  }
+  // Edge adjacency.
+  std::map<std::uint64_t, std::vector<std::pair<std::int32_t, int>>> edges;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    for (int e = 0; e < 3; ++e) edges[edge_key(t[k][e], t[k][(e + 1) % 3])].push_back({std::int32_t(k), e});
+  neighbour_.assign(t.size(), {-1, -1, -1});
+  for (const auto& [key, list] : edges)
+    if (list.size() == 2) {
+      neighbour_[list[0].first][list[0].second] = list[1].first;
+      neighbour_[list[1].first][list[1].second] = list[0].first;
+    }
+  // Triangles around each vertex.
+  vertex_start_.assign(v.size() + 1, 0);
+  for (const auto& tri : t)
+    for (int c = 0; c < 3; ++c) ++vertex_start_[tri[c] + 1];
+  for (std::size_t i = 1; i < vertex_start_.size(); ++i) vertex_start_[i] += vertex_start_[i - 1];
+  vertex_tris_.assign(vertex_start_.back(), 0);
+  {
+    std::vector<std::int32_t> fill(vertex_start_.begin(), vertex_start_.end() - 1);
+    for (std::size_t k = 0; k < t.size(); ++k)
+      for (int c = 0; c < 3; ++c) vertex_tris_[fill[t[k][c]]++] = static_cast<std::int32_t>(k);
+  }
+  // Bins: cells about twice the mean edge length, at most ~4 cells per triangle.
+  lo_ = hi_ = v.empty() ? Vec3{} : v[0];
+  for (const Vec3& p : v)
+    for (int d = 0; d < 3; ++d) {
+      lo_[d] = std::min(lo_[d], p[d]);
+      hi_[d] = std::max(hi_[d], p[d]);
+    }
+  double edge_sum = 0;
+  for (const auto& tri : t) edge_sum += norm(v[tri[1]] - v[tri[0]]) + norm(v[tri[2]] - v[tri[1]]);
+  cell_ = t.empty() ? 1.0 : std::max(2 * edge_sum / (2.0 * double(t.size())), 1e-9);
+  const double extent = std::max({hi_.x - lo_.x, hi_.y - lo_.y, hi_.z - lo_.z, 1e-9});
+  cell_ = std::max(cell_, extent / 256);
+  auto dims = [&] {
+    nx_ = std::max(1, int((hi_.x - lo_.x) / cell_) + 1);
+    ny_ = std::max(1, int((hi_.y - lo_.y) / cell_) + 1);
+    nz_ = std::max(1, int((hi_.z - lo_.z) / cell_) + 1);
+  };
+  dims();
+  while (double(nx_) * ny_ * nz_ > 4.0 * double(t.size()) + 64) {
+    cell_ *= 1.3;
+    dims();
+  }
+  auto cell_range = [&](double a, double b, double origin, int n, int& i0, int& i1) {
+    i0 = std::clamp(int(std::floor((a - origin) / cell_)), 0, n - 1);
+    i1 = std::clamp(int(std::floor((b - origin) / cell_)), 0, n - 1);
+  };
+  std::vector<std::vector<std::int32_t>> bins(std::size_t(nx_) * ny_ * nz_);
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    Vec3 a = v[t[k][0]], b = a;
+    for (int c = 1; c < 3; ++c)
+      for (int d = 0; d < 3; ++d) {
+        a[d] = std::min(a[d], v[t[k][c]][d]);
+        b[d] = std::max(b[d], v[t[k][c]][d]);
+      }
+    int x0, x1, y0, y1, z0, z1;
+    cell_range(a.x, b.x, lo_.x, nx_, x0, x1);
+    cell_range(a.y, b.y, lo_.y, ny_, y0, y1);
+    cell_range(a.z, b.z, lo_.z, nz_, z0, z1);
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) bins[(std::size_t(z) * ny_ + y) * nx_ + x].push_back(std::int32_t(k));
+  }
+  bin_start_.assign(bins.size() + 1, 0);
+  for (std::size_t c = 0; c < bins.size(); ++c) bin_start_[c + 1] = bin_start_[c] + std::int32_t(bins[c].size());
+  bin_tris_.clear();
+  for (const auto& b : bins) bin_tris_.insert(bin_tris_.end(), b.begin(), b.end());
+}
+
+template <class F>
+void MeshSurface::for_triangles_near(const Vec3& x, double r, F&& f) const {
+  for (int d = 0; d < 3; ++d)
+    if (x[d] + r < lo_[d] || x[d] - r > hi_[d]) return;
+  auto idx = [&](double a, double origin, int n) { return std::clamp(int(std::floor((a - origin) / cell_)), 0, n - 1); };
+  const int x0 = idx(x.x - r, lo_.x, nx_), x1 = idx(x.x + r, lo_.x, nx_);
+  const int y0 = idx(x.y - r, lo_.y, ny_), y1 = idx(x.y + r, lo_.y, ny_);
+  const int z0 = idx(x.z - r, lo_.z, nz_), z1 = idx(x.z + r, lo_.z, nz_);
+  thread_local std::vector<std::int32_t> seen;
+  seen.clear();
+  for (int z = z0; z <= z1; ++z)
+    for (int y = y0; y <= y1; ++y)
+      for (int xx = x0; xx <= x1; ++xx) {
+        const std::size_t c = (std::size_t(z) * ny_ + y) * nx_ + xx;
+        seen.insert(seen.end(), bin_tris_.begin() + bin_start_[c], bin_tris_.begin() + bin_start_[c + 1]);
+      }
+  std::sort(seen.begin(), seen.end());
+  seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+  for (std::int32_t t : seen) f(t);
+}
+
+bool MeshSurface::near(const Vec3& x, double r) const {
+  bool hit = false;
+  const auto& v = mesh_.vertices;
+  for_triangles_near(x, r, [&](std::int32_t t) {
+    if (hit) return;
+    const auto& tri = mesh_.triangles[t];
+    const Closest c = closest_on_triangle(x, v[tri[0]], v[tri[1]], v[tri[2]]);
+    hit = norm2(x - c.point) < r * r;
+  });
+  return hit;
+}
+
+int MeshSurface::contacts(const Vec3& x, double r, MeshContact* out, int max_out) const {
+  struct Candidate {
+    Closest c;
+    std::int32_t tri;
+    double dist2;
+  };
+  thread_local std::vector<Candidate> cand;
+  cand.clear();
+  const auto& v = mesh_.vertices;
+  for_triangles_near(x, r, [&](std::int32_t t) {
+    const auto& tri = mesh_.triangles[t];
+    const Closest c = closest_on_triangle(x, v[tri[0]], v[tri[1]], v[tri[2]]);
+    const double d2 = norm2(x - c.point);
+    if (d2 < r * r && d2 > 0) cand.push_back({c, t, d2});
+  });
+  if (cand.empty()) return 0;
+  auto has_face = [&](std::int32_t t) {
+    for (const auto& q : cand)
+      if (q.tri == t && q.c.feature == Feature::Face) return true;
+    return false;
+  };
+  int n = 0;
+  thread_local std::vector<std::uint64_t> used;  // edges and vertices already counted
+  used.clear();
+  // Two features can yield the same point (a vertex reached as the end of an
+  // edge); count such a point once.
+  auto emit = [&](const Candidate& q) {
+    if (n >= max_out) return;
+    for (int k = 0; k < n; ++k)
+      if (norm2(out[k].point - q.c.point) <= 1e-24 * r * r) return;
+    const double dist = std::sqrt(q.dist2);
+    out[n++] = {(x - q.c.point) / dist, r - dist, q.c.point, q.tri};
+  };
+  for (const auto& q : cand)
+    if (q.c.feature == Feature::Face) emit(q);
+  for (const auto& q : cand) {
+    if (q.c.feature != Feature::Edge) continue;
+    const auto& tri = mesh_.triangles[q.tri];
+    const std::int32_t other = neighbour_[q.tri][q.c.index];
+    if (has_face(q.tri) || (other >= 0 && has_face(other))) continue;
+    const std::uint64_t key = edge_key(tri[q.c.index], tri[(q.c.index + 1) % 3]);
+    if (std::find(used.begin(), used.end(), key) != used.end()) continue;
+    used.push_back(key);
+    emit(q);
+  }
+  for (const auto& q : cand) {
+    if (q.c.feature != Feature::Vertex) continue;
+    const std::int32_t vert = mesh_.triangles[q.tri][q.c.index];
+    bool shadowed = false;
+    for (std::int32_t k = vertex_start_[vert]; k < vertex_start_[vert + 1] && !shadowed; ++k) {
+      const std::int32_t t = vertex_tris_[k];
+      for (const auto& o : cand)
+        if (o.tri == t && (o.c.feature == Feature::Face || o.c.feature == Feature::Edge)) shadowed = true;
+    }
+    const std::uint64_t key = (std::uint64_t(1) << 63) | std::uint32_t(vert);
+    if (shadowed || std::find(used.begin(), used.end(), key) != used.end()) continue;
+    used.push_back(key);
+    emit(q);
+  }
+  return n;
+}
+
+}  // namespace demix

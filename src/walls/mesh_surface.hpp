@@ -1,0 +1,70 @@
+#pragma once
+// A triangle mesh as a contact surface.
+//
+// A sphere near a tessellated surface is usually within reach of several
+// triangles at once; counting each as a contact would make a sphere resting on
+// a meshed plane feel two or three times the force it feels on the analytic
+// plane, with spikes at every edge. The mesh resolves contacts by Voronoi
+// regions of the surface's features: the closest point of each nearby triangle
+// is classified as lying in its face, on an edge or at a vertex; a face
+// contact always counts; an edge contact counts only when neither triangle
+// sharing that edge has a face contact, and once per edge; a vertex contact
+// counts only when no triangle around the vertex has a face contact and no
+// edge through it has one, and once per vertex. A flat tessellation thus gives
+// exactly one contact, equal to the analytic plane's, wherever the sphere is;
+// a concave corner gives one per face; a convex edge one in all.
+// (After the feature-based treatment of, e.g., Kremmer & Favier 2001 and
+// Hu, Hu & Jin 2013 for DEM, and the closest-point regions of Ericson,
+// Real-Time Collision Detection, 2005, sec. 5.1.5.)
+//
+// Triangles are binned in a uniform grid so a query looks at the triangles
+// of a few cells only.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "walls/triangle_mesh.hpp"
+
+namespace demix {
+
+struct MeshContact {
+  Vec3 normal;    // unit, from the surface towards the sphere centre
+  double overlap;
+  Vec3 point;     // contact point on the surface
+  std::int32_t triangle;
+};
+
+class MeshSurface {
+ public:
+  MeshSurface() = default;
+  explicit MeshSurface(TriangleMesh mesh) : mesh_(std::move(mesh)) { prepare(); }
+
+  const TriangleMesh& mesh() const { return mesh_; }
+  double area(std::size_t t) const { return area_[t]; }
+  Vec3 normal(std::size_t t) const { return normal_[t]; }
+  Vec3 lo() const { return lo_; }
+  Vec3 hi() const { return hi_; }
+
+  // Resolved contacts of a sphere (centre x, radius r, in the mesh frame);
+  // returns how many were written to out (at most max_out).
+  int contacts(const Vec3& x, double r, MeshContact* out, int max_out) const;
+  // True when some triangle lies within r of x (for candidate lists).
+  bool near(const Vec3& x, double r) const;
+
+ private:
+  void prepare();
+  template <class F>
+  void for_triangles_near(const Vec3& x, double r, F&& f) const;
+
+  TriangleMesh mesh_;
+  std::vector<Vec3> normal_;
+  std::vector<double> area_;
+  std::vector<std::array<std::int32_t, 3>> neighbour_;  // across edge k = (v[k], v[k+1]); -1 on a boundary
+  std::vector<std::int32_t> vertex_start_, vertex_tris_; // triangles around each vertex
+  Vec3 lo_, hi_;
+  double cell_ = 1;
+  int nx_ = 1, ny_ = 1, nz_ = 1;
+  std::vector<std::int32_t> bin_start_, bin_tris_;
+};
+
+}  // namespace demix
