@@ -37,6 +37,7 @@ int check(const std::string& file) {
     fmt::print(" = {:.1f}% of the Rayleigh time {:.4g} s (suggested: {:.3g} s or less)", 100 * adv.fraction,
                adv.rayleigh_time, kSafeRayleighFraction * adv.rayleigh_time);
   fmt::print("\n");
+  for (const auto& w : sc.warnings) fmt::print("warning: {}\n", w);
   for (const auto& w : warnings) fmt::print("warning: {}\n", w);
   for (const auto& w : adv.warnings) fmt::print("warning: {}\n", w);
   return 0;

@@ -133,6 +133,10 @@ void StageRunner::summary(const std::string& status, const std::string& error) {
 void StageRunner::start_fresh() {
   sim_ = build_simulation(sc_, report_.warnings);
   sim_.set_threads(opt_.threads);
+  for (const auto& w : sc_.warnings) {
+    report_.warnings.push_back(w);
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
+  }
   const TimeStepAdvice adv = advise_time_step(sc_, sim_);
   extra_["rayleigh_time"] = adv.rayleigh_time;
   for (const auto& w : adv.warnings) {

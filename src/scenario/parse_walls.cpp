@@ -1,8 +1,10 @@
 // Walls and motions of a scenario file (docs/scenario.md, sections [[wall]] and motion).
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 
 #include "fmt/format.h"
+#include "io/stl.hpp"
 #include "scenario/parse_parts.hpp"
 
 namespace demix::parse {
@@ -67,13 +69,40 @@ Motion motion(const TomlReader& t, Vec3 default_pivot) {
   return m;
 }
 
-Wall wall(const TomlReader& t, const MaterialTable& m) {
+// A mesh wall from an STL file (ASCII or binary), with a unit scale and a
+// rotation and translation applied in that order.
+static void mesh_wall(const TomlReader& t, Wall& w, Vec3& pivot, std::vector<std::string>& warnings) {
+  namespace fs = std::filesystem;
+  const std::string file = t.string("file");
+  const fs::path base = fs::path(t.file()).parent_path();
+  const std::string path = fs::path(file).is_absolute() ? file : (base / file).lexically_normal().string();
+  if (!fs::exists(path)) t.fail("file", fmt::format("STL file \"{}\" does not exist", path));
+  StlTransform tr;
+  tr.scale = t.number("scale", 1.0);
+  t.positive("scale", tr.scale);
+  if (auto rot = t.table("rotate")) {
+    tr.rotate_axis = rot->vec3("axis");
+    if (norm(tr.rotate_axis) == 0) rot->fail("axis", "must be a non-zero vector");
+    tr.rotate_degrees = rot->number("degrees");
+    rot->finish();
+  }
+  tr.translate = t.vec3("translate", {});
+  StlReadResult r = read_stl(path, tr);
+  if (r.mesh.triangles.empty()) t.fail("file", fmt::format("STL file \"{}\" holds no usable triangle", path));
+  for (const auto& wmsg : r.warnings) warnings.push_back(fmt::format("wall '{}': {}", w.name, wmsg));
+  w.mesh = std::make_shared<const MeshSurface>(std::move(r.mesh));
+  pivot = (w.mesh->lo() + w.mesh->hi()) * 0.5;
+}
+
+Wall wall(const TomlReader& t, const MaterialTable& m, std::vector<std::string>& warnings) {
   Wall w;
   w.name = t.string("name");
   w.species = species_ref(t, "species", m);
-  const std::string type = t.choice("type", {"plane", "rectangle", "disk", "cylinder", "cone", "box"}, "");
+  const std::string type = t.choice("type", {"plane", "rectangle", "disk", "cylinder", "cone", "box", "mesh"}, "");
   Vec3 pivot;
-  if (type == "plane") {
+  if (type == "mesh") {
+    mesh_wall(t, w, pivot, warnings);
+  } else if (type == "plane") {
     pivot = t.vec3("point");
     w.primitives.push_back(make_plane(pivot, unit(t, "normal", {})));
   } else if (type == "rectangle") {

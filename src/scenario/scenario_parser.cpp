@@ -191,7 +191,7 @@ Scenario parse_root(const toml::table& tbl, const std::string& file) {
   contacts(root, sc);
   std::set<std::string> wall_names;
   for (const auto& w : root.tables("wall")) {
-    Wall wall = parse::wall(w, sc.materials);
+    Wall wall = parse::wall(w, sc.materials, sc.warnings);
     if (!wall_names.insert(wall.name).second) w.fail("name", fmt::format("wall \"{}\" is defined twice", wall.name));
     sc.walls.push_back(std::move(wall));
   }
