@@ -8,9 +8,11 @@ namespace demix::parse {
 int species_ref(const TomlReader& t, const std::string& key, const MaterialTable& m);
 Motion motion(const TomlReader& t, Vec3 default_pivot);
 Wall wall(const TomlReader& t, const MaterialTable& m, std::vector<std::string>& warnings);
-Region region(const TomlReader& t);
+// [[device]]: the walls of a built-in device (parse_devices.cpp).
+std::vector<Wall> device(const TomlReader& t, const MaterialTable& m, std::map<std::string, Region>& regions);
+Region region(const TomlReader& t, const std::map<std::string, Region>& named);
 SizeDistribution size(const TomlReader& t);
-InsertSpec insert(const TomlReader& t, const MaterialTable& m, const std::string& default_name);
+InsertSpec insert(const TomlReader& t, const Scenario& s, const std::string& default_name);
 StageConfig stage(const TomlReader& t, const Scenario& s);
 
 }  // namespace demix::parse

@@ -7,10 +7,24 @@
 
 namespace demix::parse {
 
-Region region(const TomlReader& t) {
+Region region(const TomlReader& t, const std::map<std::string, Region>& named) {
   Region r;
-  const bool box = t.has("box"), cyl = t.has("cylinder");
-  if (box == cyl) t.fail_here("a region is either { box = {...} } or { cylinder = {...} }");
+  const int kinds = int(t.has("box")) + int(t.has("cylinder")) + int(t.has("device"));
+  if (kinds != 1)
+    t.fail_here("a region is one of { box = {...} }, { cylinder = {...} } or { device = \"NAME.fill\" }");
+  const bool box = t.has("box");
+  if (t.has("device")) {
+    const std::string name = t.string("device");
+    const auto it = named.find(name);
+    if (it == named.end()) {
+      std::vector<std::string> names;
+      for (const auto& [k, v] : named) names.push_back(k);
+      t.fail("device", fmt::format("no device region \"{}\"; defined: {}", name,
+                                   names.empty() ? std::string("(none)") : fmt::format("{}", fmt::join(names, ", "))));
+    }
+    t.finish();
+    return it->second;
+  }
   if (box) {
     auto b = *t.table("box");
     r.kind = Region::Kind::Box;
@@ -111,8 +125,9 @@ static MixtureComponent component(const TomlReader& t, const MaterialTable& m) {
   return c;
 }
 
-static void mixture(const TomlReader& t, const MaterialTable& m, InsertSpec& spec) {
-  spec.region = region(*(t.require("region"), t.table("region")));
+static void mixture(const TomlReader& t, const Scenario& s, InsertSpec& spec) {
+  const MaterialTable& m = s.materials;
+  spec.region = region(*(t.require("region"), t.table("region")), s.named_regions);
   spec.basis = basis(t, "fractions");
   for (const auto& c : t.tables("component")) spec.components.push_back(component(c, m));
   if (spec.components.empty()) t.fail_here("needs at least one [[...component]] with a species and a size");
@@ -122,10 +137,10 @@ static void mixture(const TomlReader& t, const MaterialTable& m, InsertSpec& spe
   spec.velocity = t.vec3("velocity", {});
 }
 
-InsertSpec insert(const TomlReader& t, const MaterialTable& m, const std::string& default_name) {
+InsertSpec insert(const TomlReader& t, const Scenario& s, const std::string& default_name) {
   InsertSpec spec;
   spec.name = t.string("name", default_name);
-  mixture(t, m, spec);
+  mixture(t, s, spec);
   const int targets = int(t.has("count")) + int(t.has("mass")) + int(t.has("volume_fraction"));
   if (targets != 1) t.fail_here("give exactly one of 'count', 'mass' (kg) or 'volume_fraction'");
   if (t.has("count")) {
@@ -220,14 +235,14 @@ StageConfig stage(const TomlReader& t, const Scenario& s) {
   for (const auto& i : t.tables("insert")) {
     StageAction act;
     act.kind = StageAction::Kind::Insert;
-    act.insert = insert(i, s.materials, fmt::format("{}.insert[{}]", st.name, k++));
+    act.insert = insert(i, s, fmt::format("{}.insert[{}]", st.name, k++));
     st.actions.push_back(act);
   }
   k = 0;
   for (const auto& p : t.tables("pour")) {
     PourSpec pour;
     pour.insert.name = p.string("name", fmt::format("{}.pour[{}]", st.name, k++));
-    mixture(p, s.materials, pour.insert);
+    mixture(p, s, pour.insert);
     pour.mass_rate = p.number("mass_rate");
     p.positive("mass_rate", pour.mass_rate);
     pour.total_mass = p.number("mass", 0);

@@ -78,6 +78,9 @@ struct Scenario {
   double skin = 0;  // 0 = 0.4 x smallest particle radius at the first build
   MaterialTable materials;
   std::vector<Wall> walls;
+  // Fill and feed regions of built-in devices, by name ("hopper.fill",
+  // "silo.feed"), usable as insertion regions.
+  std::map<std::string, Region> named_regions;
   std::optional<InitialState> initial;
   std::vector<StageConfig> stages;
   OutputConfig output;

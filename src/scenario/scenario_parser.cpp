@@ -195,6 +195,12 @@ Scenario parse_root(const toml::table& tbl, const std::string& file) {
     if (!wall_names.insert(wall.name).second) w.fail("name", fmt::format("wall \"{}\" is defined twice", wall.name));
     sc.walls.push_back(std::move(wall));
   }
+  for (const auto& d : root.tables("device"))
+    for (Wall& wall : parse::device(d, sc.materials, sc.named_regions)) {
+      if (!wall_names.insert(wall.name).second)
+        d.fail("name", fmt::format("wall \"{}\" is defined twice; give the device another name", wall.name));
+      sc.walls.push_back(std::move(wall));
+    }
   initial(root, sc);
   initial_species(root, sc);
   output(root, sc);
