@@ -165,6 +165,7 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
     for (const Wall& w : sim.walls()) {
       if (!w.active) continue;
       const Vec3 xl = w.to_local(x);
+      if (w.mesh && w.mesh->near(xl, r)) return false;
       for (const Primitive& prim : w.primitives)
         if (touch(prim, xl, r)) return false;
     }

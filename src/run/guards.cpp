@@ -61,6 +61,15 @@ void Guards::check_overlap(const Simulation& sim, const std::string& stage) cons
     if (!w.active) continue;
     for (std::size_t i = 0; i < p.size(); ++i) {
       const Vec3 xl = w.to_local(p.x[i]);
+      if (w.mesh) {
+        MeshContact found[Wall::kMeshSlots];
+        const int n = w.mesh->contacts(xl, p.radius[i], found, Wall::kMeshSlots);
+        for (int c = 0; c < n; ++c)
+          if (found[c].overlap / p.radius[i] > worst) {
+            worst = found[c].overlap / p.radius[i];
+            what = fmt::format("particle {} and wall '{}'", p.id[i], w.name);
+          }
+      }
       for (const Primitive& prim : w.primitives)
         if (const auto hit = touch(prim, xl, p.radius[i]); hit && hit->overlap / p.radius[i] > worst) {
           worst = hit->overlap / p.radius[i];

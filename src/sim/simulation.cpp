@@ -153,7 +153,8 @@ void Simulation::step() {
 void Simulation::compute_forces(double history_dt) {
   refresh_wall_poses();
   Particles& p = particles_;
-  if (nlist_.needs_rebuild(p)) {
+  if (nlist_.needs_rebuild(p) || walls_moved_too_far()) {
+    nlist_.invalidate();
     if (nlist_.skin() == 0 && p.size() > 0)  // default skin: 0.4 x the smallest radius
       nlist_.set_skin(0.4 * *std::min_element(p.radius.begin(), p.radius.end()));
     // Renumber every 20 rebuilds: particles drift apart in memory as they

@@ -111,7 +111,7 @@ class Simulation {
   void wall_forces(double history_dt);               // wall_forces.cpp
   void build_wall_candidates();                      // wall_forces.cpp
   void mesh_wall_forces(std::size_t w, double history_dt, std::size_t& contacts, double& max_ratio);
-  bool wall_is_static(const Wall& w) const;          // wall_forces.cpp
+  bool walls_moved_too_far() const;                  // wall_forces.cpp
 
   MaterialTable materials_;
   Particles particles_;
@@ -131,7 +131,9 @@ class Simulation {
   std::vector<std::size_t> chunk_contacts_;
   std::vector<double> chunk_max_ratio_;
   std::vector<std::vector<std::int32_t>> wall_candidates_;  // [primitive]: particles near it
-  std::vector<char> candidates_static_;                      // [wall]: lists valid
+  std::vector<char> candidates_valid_;                       // [wall]: lists valid
+  std::vector<Pose> candidate_pose_;                         // [wall]: pose when the lists were built
+  std::vector<double> candidate_reach_;                      // [wall]: particles' reach from its reference point
   int threads_ = 1;
   std::uint64_t builds_since_sort_ = 0;
   NeighborList nlist_;

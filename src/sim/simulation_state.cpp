@@ -43,7 +43,9 @@ void Simulation::save_state(BinaryWriter& w) const {
   }
   w.put<std::uint64_t>(wall_candidates_.size());
   for (const auto& c : wall_candidates_) w.put_vector(c);
-  w.put_vector(candidates_static_);
+  w.put_vector(candidates_valid_);
+  w.put_vector(candidate_pose_);
+  w.put_vector(candidate_reach_);
   nlist_.save(w);
   w.put(time_);
   w.put(step_);
@@ -95,7 +97,9 @@ void Simulation::load_state(BinaryReader& r) {
   }
   wall_candidates_.resize(r.get<std::uint64_t>());
   for (auto& c : wall_candidates_) r.get_vector(c);
-  r.get_vector(candidates_static_);
+  r.get_vector(candidates_valid_);
+  r.get_vector(candidate_pose_);
+  r.get_vector(candidate_reach_);
   nlist_.load(r);
   r.get(time_);
   r.get(step_);

@@ -1,10 +1,6 @@
 // Particle-wall forces.
 //
-// A wall that cannot move (fixed or conveyor, at its defined place) keeps, per
-// primitive, a list of the particles within their radius plus the skin of it,
-// built with the neighbour list; a particle not on the list cannot touch the
-// primitive before the next rebuild (it would have to move more than half the
-// skin). Moving walls are checked against every particle. Each (wall,
+// Each wall checks only the particles on its candidate lists (below). Each (wall,
 // primitive) is visited in order, so every particle adds its wall forces in the
 // same order whatever the thread count; a wall's total force and torque are
 // summed over fixed chunks of its list and then over chunks in order, so the
@@ -22,29 +18,40 @@ constexpr std::size_t kChunk = 2048;
 
 }  // namespace
 
-bool Simulation::wall_is_static(const Wall& w) const {
-  return (w.motion.type == MotionType::Fixed || w.motion.type == MotionType::Conveyor) && w.pose.angle == 0 &&
-         w.pose.displacement == Vec3{};
-}
-
+// Candidate lists. Every active wall keeps, per primitive, the particles
+// within their radius plus the skin of it at the last neighbour-list build,
+// with the wall at its pose then. The list stays valid while no particle has
+// moved more than half the skin (the neighbour list's own rule) and no point of
+// the wall near the particles has moved more than half the skin
+// (walls_moved_too_far): a particle not on the list cannot reach the wall.
 void Simulation::build_wall_candidates() {
   const Particles& p = particles_;
   const double skin = nlist_.skin();
   wall_candidates_.assign(wall_hist_.size(), {});
+  candidate_pose_.assign(walls_.size(), Pose{});
+  candidate_reach_.assign(walls_.size(), 0.0);
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const Wall& wall = walls_[w];
-    if (!wall.active || !wall_is_static(wall)) continue;
+    if (!wall.active) continue;
+    candidate_pose_[w] = wall.pose;
+    // How far from the wall's reference point the particles reach: a rotation
+    // by an angle moves the wall's points there by at most angle * reach.
+    double reach = 0;
+    const Vec3 ref = wall.reference_point();
+    for (std::size_t i = 0; i < p.size(); ++i) reach = std::max(reach, norm(p.x[i] - ref) + p.radius[i] + skin);
+    candidate_reach_[w] = reach;
+    const std::size_t base = wall_prim_offset_[w];
     if (wall.mesh) {
-      auto& list = wall_candidates_[wall_prim_offset_[w]];
+      auto& list = wall_candidates_[base];
       for (std::size_t i = 0; i < p.size(); ++i)
-        if (wall.mesh->near(p.x[i], p.radius[i] + skin)) list.push_back(static_cast<std::int32_t>(i));
+        if (wall.mesh->near(wall.to_local(p.x[i]), p.radius[i] + skin)) list.push_back(static_cast<std::int32_t>(i));
       continue;
     }
     for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
-      const std::size_t slot = wall_prim_offset_[w] + k;
+      const std::size_t slot = base + k;
       auto& list = wall_candidates_[slot];
       for (std::size_t i = 0; i < p.size(); ++i) {
-        if (touch(wall.primitives[k], p.x[i], p.radius[i] + skin)) {
+        if (touch(wall.primitives[k], wall.to_local(p.x[i]), p.radius[i] + skin)) {
           list.push_back(static_cast<std::int32_t>(i));
         } else if (wall_touching_[slot][i]) {
           wall_hist_[slot][i] = ContactHistory{};
@@ -53,8 +60,20 @@ void Simulation::build_wall_candidates() {
       }
     }
   }
-  candidates_static_.assign(walls_.size(), 0);
-  for (std::size_t w = 0; w < walls_.size(); ++w) candidates_static_[w] = walls_[w].active && wall_is_static(walls_[w]);
+  candidates_valid_.assign(walls_.size(), 0);
+  for (std::size_t w = 0; w < walls_.size(); ++w) candidates_valid_[w] = walls_[w].active;
+}
+
+bool Simulation::walls_moved_too_far() const {
+  const double limit = 0.5 * nlist_.skin();
+  for (std::size_t w = 0; w < walls_.size() && w < candidate_pose_.size(); ++w) {
+    const Wall& wall = walls_[w];
+    if (!wall.active) continue;
+    const double moved = norm(wall.pose.displacement - candidate_pose_[w].displacement) +
+                         std::fabs(wall.pose.angle - candidate_pose_[w].angle) * candidate_reach_[w];
+    if (moved > limit) return true;
+  }
+  return false;
 }
 
 void Simulation::wall_forces(double history_dt) {
@@ -70,8 +89,8 @@ void Simulation::wall_forces(double history_dt) {
       mesh_wall_forces(w, history_dt, contacts, max_ratio);
       continue;
     }
-    // A wall that became static since the last rebuild has no list yet.
-    const bool use_list = wall_is_static(wall) && w < candidates_static_.size() && candidates_static_[w];
+    // A wall switched on since the last rebuild has no list yet.
+    const bool use_list = w < candidates_valid_.size() && candidates_valid_[w];
     const bool identity = wall.pose.angle == 0 && wall.pose.displacement == Vec3{};
     const Vec3 ref = wall.reference_point();
     const Vec3 sv = wall.pose.surface_velocity;
@@ -150,7 +169,7 @@ void Simulation::mesh_wall_forces(std::size_t w, double history_dt, std::size_t&
   Wall& wall = walls_[w];
   const MeshSurface& mesh = *wall.mesh;
   std::fill(wall.triangle_force.begin(), wall.triangle_force.end(), 0.0);
-  const bool use_list = wall_is_static(wall) && w < candidates_static_.size() && candidates_static_[w];
+  const bool use_list = w < candidates_valid_.size() && candidates_valid_[w];
   const std::size_t base = wall_prim_offset_[w];
   const std::vector<std::int32_t>& list = wall_candidates_[base];
   const std::size_t count = use_list ? list.size() : p.size();
