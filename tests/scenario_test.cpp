@@ -5,6 +5,8 @@
 // with "file:line:col" so that editors can jump there.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -785,3 +787,38 @@ TEST(ScenarioErrors, LoadScenarioOfAMissingFileNamesTheFile) {
 
 }  // namespace
 }  // namespace demix
+
+namespace {
+
+// A table motion reads its CSV relative to the scenario file; a broken table
+// is an error naming the table file, the line and the column.
+TEST(ScenarioMotionTable, ReadsTheTableAndRejectsABrokenOne) {
+  const std::string dir = ::testing::TempDir();
+  const std::string good = dir + "/motion_good.csv", bad = dir + "/motion_bad.csv";
+  {
+    std::ofstream(good) << "time,x,y,z,angle_deg\n0,0,0,0,0\n1,0.1,0,0,90\n";
+    std::ofstream(bad) << "time,x,y,z\n0,0,0,0\n0.5,0,0,0.1\n0.4,0,0,0.2\n";
+  }
+  auto text = [&](const std::string& file) {
+    return "[simulation]\ntime_step = 1e-5\n[[species]]\nname = \"s\"\ndensity = 1000.0\nyoungs_modulus = 1e7\n"
+           "poisson_ratio = 0.3\n[[wall]]\nname = \"w\"\nspecies = \"s\"\ntype = \"plane\"\npoint = [0.0, 0.0, 0.0]\n"
+           "normal = [0.0, 0.0, 1.0]\nmotion = { type = \"table\", file = \"" + file + "\" }\n"
+           "[[stage]]\nname = \"a\"\nend = { steps = 1 }\n";
+  };
+  const demix::Scenario sc = demix::parse_scenario(text(good), dir + "/scenario.toml");
+  ASSERT_EQ(sc.motion_tables.size(), 1u);
+  EXPECT_EQ(sc.motion_tables[0].time.size(), 2u);
+  EXPECT_NEAR(sc.motion_tables[0].angle[1], 3.14159265358979323846 / 2, 1e-15);
+  EXPECT_EQ(sc.walls[0].motion.type, demix::MotionType::Table);
+  try {
+    demix::parse_scenario(text(bad), dir + "/scenario.toml");
+    FAIL() << "expected an InputError";
+  } catch (const demix::InputError& e) {
+    EXPECT_EQ(e.place().file, bad);
+    EXPECT_EQ(e.place().line, 4);
+    EXPECT_EQ(e.place().key, "time");
+    EXPECT_NE(std::string(e.what()).find("increase strictly"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

@@ -501,3 +501,47 @@ TEST(WallTouch, BakePoseKeepsTheWorldGeometry) {
 
 }  // namespace
 }  // namespace demix
+
+namespace demix {
+namespace {
+
+// A table motion interpolates displacement and angle linearly, with the
+// segment's slope as velocity, and holds the last row; a rotation with a
+// pivot velocity is a rotation plus a translation.
+TEST(WallMotion, TableAndComposedMotions) {
+  MotionTable tb;
+  tb.time = {0.0, 1.0, 3.0};
+  tb.displacement = {{0, 0, 0}, {0.1, 0, 0}, {0.1, 0.2, 0}};
+  tb.angle = {0.0, 0.5, 0.5};
+  Motion m;
+  m.type = MotionType::Table;
+  m.table = 0;
+  m.axis = {0, 0, 1};
+  m.start_time = 2.0;
+  const std::vector<MotionTable> tables{tb};
+  Pose p = pose_at(m, 2.5, tables);  // 0.5 s into the table
+  EXPECT_NEAR(p.displacement.x, 0.05, 1e-15);
+  EXPECT_NEAR(p.velocity.x, 0.1, 1e-15);
+  EXPECT_NEAR(p.angle, 0.25, 1e-15);
+  EXPECT_NEAR(p.angular_velocity.z, 0.5, 1e-15);
+  p = pose_at(m, 4.0, tables);  // 2 s in: second segment
+  EXPECT_NEAR(p.displacement.y, 0.1, 1e-15);
+  EXPECT_NEAR(p.velocity.y, 0.1, 1e-15);
+  EXPECT_NEAR(p.angle, 0.5, 1e-15);
+  p = pose_at(m, 10.0, tables);  // after the end: held
+  EXPECT_EQ(p.displacement, (Vec3{0.1, 0.2, 0}));
+  EXPECT_EQ(p.velocity, Vec3{});
+
+  Motion r;
+  r.type = MotionType::Rotation;
+  r.axis = {0, 0, 1};
+  r.omega = 2.0;
+  r.velocity = {0, 0, -0.5};
+  p = pose_at(r, 0.3);
+  EXPECT_NEAR(p.angle, 0.6, 1e-15);
+  EXPECT_NEAR(p.displacement.z, -0.15, 1e-15);
+  EXPECT_NEAR(p.velocity.z, -0.5, 1e-15);
+}
+
+}  // namespace
+}  // namespace demix

@@ -1,6 +1,8 @@
 #include "io/csv_state.hpp"
 
 #include <charconv>
+#include <cmath>
+#include <set>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -45,6 +47,7 @@ std::size_t read_particles_csv(const std::string& path, const std::map<std::int6
     throw InputError({path, 1, 1, "vx"}, "give all three velocity columns vx,vy,vz or none");
   const bool has_v = nv == 3;
   std::size_t n = 0;
+  std::set<std::int64_t> ids;
   while (std::getline(in, line)) {
     ++lineno;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -58,12 +61,21 @@ std::size_t read_particles_csv(const std::string& path, const std::map<std::int6
       const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
       if (r.ec != std::errc() || r.ptr != s.data() + s.size())
         throw InputError({path, lineno, col[name] + 1, name}, fmt::format("\"{}\" is not a number", s));
+      if (!std::isfinite(v))
+        throw InputError({path, lineno, col[name] + 1, name}, fmt::format("\"{}\" is not a finite number", s));
       return v;
     };
-    const double type = num("type");
-    const auto t = static_cast<std::int64_t>(type);
+    // Integer columns: whole numbers within the 64-bit range, checked before any cast.
+    auto integer = [&](const char* name) {
+      const double v = num(name);
+      if (!(v >= -0x1p63 && v < 0x1p63) || std::trunc(v) != v)
+        throw InputError({path, lineno, col[name] + 1, name},
+                         fmt::format("\"{}\" is not an integer", cells[col[name]]));
+      return static_cast<std::int64_t>(v);
+    };
+    const std::int64_t t = integer("type");
     auto it = species_of_type.find(t);
-    if (it == species_of_type.end() || double(t) != type)
+    if (it == species_of_type.end())
       throw InputError({path, lineno, col["type"] + 1, "type"},
                        fmt::format("type {} has no species; map it in [initial] species = {{ {} = \"...\" }}",
                                    cells[col["type"]], cells[col["type"]]));
@@ -72,7 +84,11 @@ std::size_t read_particles_csv(const std::string& path, const std::map<std::int6
     if (!(rho > 0)) throw InputError({path, lineno, col["density"] + 1, "density"}, fmt::format("must be positive, found {}", rho));
     const Vec3 x{num("x"), num("y"), num("z")};
     const Vec3 v = has_v ? Vec3{num("vx"), num("vy"), num("vz")} : Vec3{};
-    sim.add_particle(it->second, r, x, v, rho, static_cast<std::int64_t>(num("id")));
+    const std::int64_t pid = integer("id");
+    if (pid < 0) throw InputError({path, lineno, col["id"] + 1, "id"}, fmt::format("must be zero or positive, found {}", pid));
+    if (!ids.insert(pid).second)
+      throw InputError({path, lineno, col["id"] + 1, "id"}, fmt::format("id {} appears twice; ids must be unique", pid));
+    sim.add_particle(it->second, r, x, v, rho, pid);
     ++n;
   }
   return n;

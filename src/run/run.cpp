@@ -51,6 +51,7 @@ Simulation build_simulation(const Scenario& sc, std::vector<std::string>& warnin
   sim.set_time_step(sc.time_step);
   sim.set_gravity(sc.gravity);
   sim.set_domain(sc.domain);
+  sim.set_motion_tables(sc.motion_tables);
   for (const Wall& w : sc.walls) sim.add_wall(w);
   if (sc.initial) {
     const std::size_t n = read_particles_csv(sc.initial->csv_path, sc.initial->species_of_type, sim);

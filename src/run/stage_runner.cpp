@@ -293,9 +293,9 @@ void StageRunner::run_stage_actions(const StageConfig& st) {
       w.bake_pose();
       const Vec3 pivot = w.motion.pivot;
       w.motion = a.motion;
-      if (w.motion.type != MotionType::Rotation) w.motion.pivot = pivot;
+      if (w.motion.type != MotionType::Rotation && w.motion.type != MotionType::Table) w.motion.pivot = pivot;
       w.motion.start_time = sim_.time();
-      w.pose = pose_at(w.motion, sim_.time());
+      w.pose = pose_at(w.motion, sim_.time(), sim_.motion_tables());
     }
     sim_.walls_changed();
   }

@@ -77,7 +77,9 @@ SizeDistribution size(const TomlReader& t) {
       const toml::array* a = row.as_array();
       if (!a || a->size() != 3 || !(*a)[0].is_number() || !(*a)[1].is_number() || !(*a)[2].is_number())
         t.fail("sieve", fmt::format("row {} is not [lower_m, upper_m, fraction]", describe(row)));
-      const double lo = *(*a)[0].value<double>(), hi = *(*a)[1].value<double>(), f = *(*a)[2].value<double>();
+      const double lo = number_of((*a)[0]), hi = number_of((*a)[1]), f = number_of((*a)[2]);
+      if (!std::isfinite(lo) || !std::isfinite(hi) || !std::isfinite(f))
+        t.fail("sieve", fmt::format("row {} must hold finite numbers", describe(row)));
       if (!(lo > 0) || !(hi >= lo)) t.fail("sieve", fmt::format("row {}: need 0 < lower <= upper", describe(row)));
       if (!(f >= 0)) t.fail("sieve", fmt::format("row {}: fraction must be zero or positive", describe(row)));
       s.lower.push_back(lo);
@@ -188,7 +190,7 @@ static StageEnd stage_end(const TomlReader& t) {
   return e;
 }
 
-StageConfig stage(const TomlReader& t, const Scenario& s) {
+StageConfig stage(const TomlReader& t, Scenario& s) {
   StageConfig st;
   st.name = t.string("name");
   if (st.name.empty()) t.fail("name", "must not be empty");
@@ -225,7 +227,7 @@ StageConfig stage(const TomlReader& t, const Scenario& s) {
       for (const auto& w : s.walls)
         if (w.name == act.wall) pivot = w.motion.pivot;
       // 'wall' was read from the same reader, so motion()'s finish() accepts it.
-      act.motion = motion(mt, pivot);
+      act.motion = motion(mt, pivot, s.motion_tables);
     }
     a.finish();
     st.actions.push_back(act);

@@ -1,6 +1,8 @@
 // Walls and motions of a scenario file (docs/scenario.md, sections [[wall]] and motion).
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <numbers>
 
 #include "fmt/format.h"
@@ -28,10 +30,65 @@ static Vec3 unit(const TomlReader& t, const std::string& key, Vec3 fallback) {
   return normalized(v);
 }
 
-Motion motion(const TomlReader& t, Vec3 default_pivot) {
+// A motion table from CSV: header with time,x,y,z and optionally angle_deg;
+// times from 0, strictly increasing; displacements in m from where the wall
+// is when the motion starts.
+static MotionTable read_motion_table(const TomlReader& t, const std::string& key) {
+  namespace fs = std::filesystem;
+  MotionTable tb;
+  const std::string file = t.string(key);
+  const fs::path base = fs::path(t.file()).parent_path();
+  tb.file = fs::path(file).is_absolute() ? file : (base / file).lexically_normal().string();
+  std::ifstream in(tb.file);
+  if (!in) t.fail(key, fmt::format("cannot open the motion table \"{}\"", tb.file));
+  std::string line;
+  int lineno = 0;
+  std::vector<std::string> header;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> out;
+    std::stringstream ss(l);
+    for (std::string c; std::getline(ss, c, ',');) {
+      const auto b = c.find_first_not_of(" \t\r"), e = c.find_last_not_of(" \t\r");
+      out.push_back(b == std::string::npos ? "" : c.substr(b, e - b + 1));
+    }
+    return out;
+  };
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const auto cells = split(line);
+    if (header.empty()) {
+      header = cells;
+      const bool ok = header.size() >= 4 && header[0] == "time" && header[1] == "x" && header[2] == "y" &&
+                      header[3] == "z" && (header.size() == 4 || (header.size() == 5 && header[4] == "angle_deg"));
+      if (!ok)
+        throw InputError({tb.file, lineno, 1, ""}, "the header must be time,x,y,z or time,x,y,z,angle_deg");
+      continue;
+    }
+    if (cells.size() != header.size())
+      throw InputError({tb.file, lineno, 1, ""}, fmt::format("has {} fields, the header has {}", cells.size(), header.size()));
+    double v[5];
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      char* end = nullptr;
+      v[c] = std::strtod(cells[c].c_str(), &end);
+      if (cells[c].empty() || *end != '\0' || !std::isfinite(v[c]))
+        throw InputError({tb.file, lineno, int(c) + 1, header[c]}, fmt::format("\"{}\" is not a number", cells[c]));
+    }
+    if ((tb.time.empty() && v[0] < 0) || (!tb.time.empty() && !(v[0] > tb.time.back())))
+      throw InputError({tb.file, lineno, 1, "time"},
+                       fmt::format("times must start at 0 or later and increase strictly; found {}", v[0]));
+    tb.time.push_back(v[0]);
+    tb.displacement.push_back({v[1], v[2], v[3]});
+    if (header.size() == 5) tb.angle.push_back(v[4] * std::numbers::pi / 180);
+  }
+  if (tb.time.empty()) t.fail(key, fmt::format("the motion table \"{}\" has no rows", tb.file));
+  return tb;
+}
+
+Motion motion(const TomlReader& t, Vec3 default_pivot, std::vector<MotionTable>& tables) {
   Motion m;
   const std::string type =
-      t.choice("type", {"fixed", "translation", "rotation", "vibration", "conveyor"}, "");
+      t.choice("type", {"fixed", "translation", "rotation", "vibration", "conveyor", "table"}, "");
   if (type == "fixed") {
     m.type = MotionType::Fixed;
   } else if (type == "translation") {
@@ -44,6 +101,7 @@ Motion motion(const TomlReader& t, Vec3 default_pivot) {
     const bool has_omega = t.has("omega"), has_rpm = t.has("rpm");
     if (has_omega == has_rpm) t.fail_here("give exactly one of 'omega' (rad/s) or 'rpm'");
     m.omega = has_omega ? t.number("omega") : t.number("rpm") * 2 * std::numbers::pi / 60;
+    m.velocity = t.vec3("velocity", {});  // the pivot moves: rotation plus translation
   } else if (type == "vibration") {
     m.type = MotionType::Vibration;
     m.axis = unit(t, "direction", {0, 0, 1});
@@ -61,6 +119,12 @@ Motion motion(const TomlReader& t, Vec3 default_pivot) {
       t.positive("g", g);
       m.amplitude = Motion::amplitude_from_gamma(gamma, m.frequency, g);
     }
+  } else if (type == "table") {
+    m.type = MotionType::Table;
+    m.axis = unit(t, "axis", {0, 0, 1});
+    m.pivot = t.vec3("point", default_pivot);
+    tables.push_back(read_motion_table(t, "file"));
+    m.table = static_cast<int>(tables.size()) - 1;
   } else {
     m.type = MotionType::Conveyor;
     m.velocity = t.vec3("velocity");
@@ -76,7 +140,10 @@ static void mesh_wall(const TomlReader& t, Wall& w, Vec3& pivot, std::vector<std
   const std::string file = t.string("file");
   const fs::path base = fs::path(t.file()).parent_path();
   const std::string path = fs::path(file).is_absolute() ? file : (base / file).lexically_normal().string();
-  if (!fs::exists(path)) t.fail("file", fmt::format("STL file \"{}\" does not exist", path));
+  std::error_code ec;
+  const bool there = fs::exists(path, ec);
+  if (ec) t.fail("file", fmt::format("cannot check \"{}\": {}", path, ec.message()));
+  if (!there) t.fail("file", fmt::format("STL file \"{}\" does not exist", path));
   StlTransform tr;
   tr.scale = t.number("scale", 1.0);
   t.positive("scale", tr.scale);
@@ -94,7 +161,8 @@ static void mesh_wall(const TomlReader& t, Wall& w, Vec3& pivot, std::vector<std
   pivot = (w.mesh->lo() + w.mesh->hi()) * 0.5;
 }
 
-Wall wall(const TomlReader& t, const MaterialTable& m, std::vector<std::string>& warnings) {
+Wall wall(const TomlReader& t, const MaterialTable& m, std::vector<std::string>& warnings,
+          std::vector<MotionTable>& tables) {
   Wall w;
   w.name = t.string("name");
   w.species = species_ref(t, "species", m);
@@ -151,8 +219,8 @@ Wall wall(const TomlReader& t, const MaterialTable& m, std::vector<std::string>&
   }
   w.motion.pivot = pivot;
   if (auto mt = t.table("motion")) {
-    w.motion = motion(*mt, pivot);
-    if (w.motion.type != MotionType::Rotation) w.motion.pivot = pivot;
+    w.motion = motion(*mt, pivot, tables);
+    if (w.motion.type != MotionType::Rotation && w.motion.type != MotionType::Table) w.motion.pivot = pivot;
   }
   w.active = t.boolean("active", true);
   t.finish();

@@ -81,6 +81,7 @@ struct Scenario {
   // Fill and feed regions of built-in devices, by name ("hopper.fill",
   // "silo.feed"), usable as insertion regions.
   std::map<std::string, Region> named_regions;
+  std::vector<MotionTable> motion_tables;  // read from the CSV files that table motions name
   std::optional<InitialState> initial;
   std::vector<StageConfig> stages;
   OutputConfig output;

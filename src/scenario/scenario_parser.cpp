@@ -123,7 +123,10 @@ void initial(const TomlReader& root, Scenario& sc) {
   namespace fs = std::filesystem;
   const fs::path base = fs::path(sc.file).parent_path();
   in.csv_path = fs::path(csv).is_absolute() ? csv : (base / csv).lexically_normal().string();
-  if (!fs::exists(in.csv_path)) t->fail("csv", fmt::format("file \"{}\" does not exist", in.csv_path));
+  std::error_code ec;
+  const bool there = fs::exists(in.csv_path, ec);
+  if (ec) t->fail("csv", fmt::format("cannot check \"{}\": {}", in.csv_path, ec.message()));
+  if (!there) t->fail("csv", fmt::format("file \"{}\" does not exist", in.csv_path));
   if (!t->has("species") || !t->node("species")->is_table())
     t->fail("species", "map CSV types to species, e.g. species = { 1 = \"small\", 2 = \"large\" }");
   t->finish();
@@ -191,7 +194,7 @@ Scenario parse_root(const toml::table& tbl, const std::string& file) {
   contacts(root, sc);
   std::set<std::string> wall_names;
   for (const auto& w : root.tables("wall")) {
-    Wall wall = parse::wall(w, sc.materials, sc.warnings);
+    Wall wall = parse::wall(w, sc.materials, sc.warnings, sc.motion_tables);
     if (!wall_names.insert(wall.name).second) w.fail("name", fmt::format("wall \"{}\" is defined twice", wall.name));
     sc.walls.push_back(std::move(wall));
   }

@@ -1,10 +1,18 @@
 #include "scenario/toml_reader.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #include "fmt/format.h"
 
 namespace demix {
+
+double number_of(const toml::node& n) {
+  // An integer beyond 2^53 has no exact double, and toml++ then gives no
+  // value<double>(); take the integer as it is.
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  return n.as_floating_point()->get();
+}
 
 std::string describe(const toml::node& n) {
   std::ostringstream s;
@@ -62,7 +70,9 @@ void TomlReader::require(const std::string& key) const { (void)get(key); }
 double TomlReader::number(const std::string& key) const {
   const toml::node& n = get(key);
   if (!n.is_number()) fail(key, fmt::format("expected a number, found {}", describe(n)));
-  return *n.value<double>();
+  const double v = number_of(n);
+  if (!std::isfinite(v)) fail(key, fmt::format("must be a finite number, found {}", describe(n)));
+  return v;
 }
 
 double TomlReader::number(const std::string& key, double fallback) const {
@@ -114,7 +124,9 @@ std::vector<double> TomlReader::numbers(const std::string& key) const {
   std::vector<double> out;
   for (const auto& e : *a) {
     if (!e.is_number()) fail(key, fmt::format("expected an array of numbers, found element {}", describe(e)));
-    out.push_back(*e.value<double>());
+    const double v = number_of(e);
+    if (!std::isfinite(v)) fail(key, fmt::format("must hold finite numbers, found {}", describe(e)));
+    out.push_back(v);
   }
   return out;
 }

@@ -68,6 +68,8 @@ class TomlReader {
   mutable std::set<std::string> read_;
 };
 
+// The value of a TOML number node (integer or float) as a double.
+double number_of(const toml::node& n);
 // Render a TOML value for an error message.
 std::string describe(const toml::node& n);
 

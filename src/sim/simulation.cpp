@@ -16,7 +16,7 @@ int Simulation::add_wall(Wall w) {
     wall_slot_normal_.emplace_back(particles_.size(), Vec3{});
   }
   if (w.mesh) w.triangle_force.assign(w.mesh->mesh().size(), 0.0);
-  w.pose = pose_at(w.motion, time_);
+  w.pose = pose_at(w.motion, time_, motion_tables_);
   walls_.push_back(std::move(w));
   return static_cast<int>(walls_.size()) - 1;
 }
@@ -42,7 +42,7 @@ std::size_t Simulation::add_particle(int species, double radius, Vec3 x, Vec3 v,
 void Simulation::particles_changed() { nlist_.invalidate(); }
 
 void Simulation::refresh_wall_poses() {
-  for (Wall& w : walls_) w.pose = pose_at(w.motion, time_);
+  for (Wall& w : walls_) w.pose = pose_at(w.motion, time_, motion_tables_);
 }
 
 void Simulation::remove_escaped() {

@@ -51,6 +51,9 @@ class Simulation {
   void set_threads(int n) { threads_ = n < 1 ? 1 : n; }
   int threads() const { return threads_; }
   int add_wall(Wall w);
+  // Time tables that Table motions refer to by index (from the scenario).
+  void set_motion_tables(std::vector<MotionTable> t) { motion_tables_ = std::move(t); }
+  const std::vector<MotionTable>& motion_tables() const { return motion_tables_; }
   // density < 0: the species' density; id < 0: the next free id.
   std::size_t add_particle(int species, double radius, Vec3 x, Vec3 v = {}, double density = -1,
                            std::int64_t id = -1);
@@ -116,6 +119,7 @@ class Simulation {
   MaterialTable materials_;
   Particles particles_;
   std::vector<Wall> walls_;
+  std::vector<MotionTable> motion_tables_;
   std::vector<std::size_t> wall_prim_offset_;
   std::vector<std::vector<ContactHistory>> wall_hist_;  // [primitive][particle]
   std::vector<std::vector<std::uint8_t>> wall_touching_;  // [primitive][particle]: history live

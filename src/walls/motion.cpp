@@ -1,5 +1,6 @@
 #include "walls/motion.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -12,6 +13,7 @@ const char* to_string(MotionType t) {
     case MotionType::Rotation: return "rotation";
     case MotionType::Vibration: return "vibration";
     case MotionType::Conveyor: return "conveyor";
+    case MotionType::Table: return "table";
   }
   return "?";
 }
@@ -21,7 +23,7 @@ double Motion::amplitude_from_gamma(double gamma, double frequency, double g) {
   return gamma * g / (w * w);
 }
 
-Pose pose_at(const Motion& m, double t) {
+Pose pose_at(const Motion& m, double t, const std::vector<MotionTable>& tables) {
   Pose p;
   const double s = std::max(0.0, t - m.start_time);
   switch (m.type) {
@@ -33,6 +35,8 @@ Pose pose_at(const Motion& m, double t) {
     case MotionType::Rotation:
       p.angle = m.omega * s;
       p.angular_velocity = m.axis * m.omega;
+      p.displacement = m.velocity * s;  // a moving pivot: rotation plus translation
+      p.velocity = m.velocity;
       break;
     case MotionType::Vibration: {
       const double w = 2 * std::numbers::pi * m.frequency;
@@ -41,6 +45,27 @@ Pose pose_at(const Motion& m, double t) {
       break;
     }
     case MotionType::Conveyor: p.surface_velocity = m.velocity; break;
+    case MotionType::Table: {
+      if (m.table < 0 || m.table >= static_cast<int>(tables.size())) break;
+      const MotionTable& tb = tables[m.table];
+      const auto& ts = tb.time;
+      if (ts.empty()) break;
+      if (s >= ts.back() || ts.size() == 1) {  // held at the last row
+        p.displacement = tb.displacement.back();
+        if (!tb.angle.empty()) p.angle = tb.angle.back();
+        break;
+      }
+      const std::size_t k =
+          static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), s) - ts.begin()) - 1;
+      const double span = ts[k + 1] - ts[k], f = (s - ts[k]) / span;
+      p.displacement = tb.displacement[k] * (1 - f) + tb.displacement[k + 1] * f;
+      p.velocity = (tb.displacement[k + 1] - tb.displacement[k]) / span;
+      if (!tb.angle.empty()) {
+        p.angle = tb.angle[k] * (1 - f) + tb.angle[k + 1] * f;
+        p.angular_velocity = m.axis * ((tb.angle[k + 1] - tb.angle[k]) / span);
+      }
+      break;
+    }
   }
   return p;
 }
