@@ -2,7 +2,8 @@
 # Install the Debian packages demix needs, only those that are missing.
 set -euo pipefail
 pkgs=(cmake ninja-build g++ pkg-config libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libfmt-dev
-      libgtest-dev libbenchmark-dev python3 python3-vtk9 python3-matplotlib python3-numpy)
+      libgtest-dev libbenchmark-dev python3 python3-vtk9 python3-matplotlib python3-numpy
+      clang libclang-rt-14-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
