@@ -104,7 +104,10 @@ void RunOutput::open_timeseries(const Simulation& sim) {
          "coordination_number,max_overlap_ratio";
   header_names(sim);
   for (const auto& name : species_names_) ts_ << ",mean_z_" << name << "_m,count_" << name;
-  for (const Wall& w : sim.walls()) ts_ << ",wall_" << w.name << "_fx_N,wall_" << w.name << "_fy_N,wall_" << w.name << "_fz_N";
+  for (const Wall& w : sim.walls()) {
+    ts_ << ",wall_" << w.name << "_fx_N,wall_" << w.name << "_fy_N,wall_" << w.name << "_fz_N";
+    ts_ << ",wall_" << w.name << "_tx_Nm,wall_" << w.name << "_ty_Nm,wall_" << w.name << "_tz_Nm";
+  }
   ts_ << "\n";
   ts_.flush();
 }
@@ -123,7 +126,9 @@ void RunOutput::write_timeseries_row(const Simulation& sim, const std::string& s
     ++c[p.species[i]];
   }
   for (std::size_t s = 0; s < z.size(); ++s) ts_ << fmt::format(",{:.9g},{}", c[s] ? z[s] / double(c[s]) : 0.0, c[s]);
-  for (const Wall& w : sim.walls()) ts_ << fmt::format(",{:.9g},{:.9g},{:.9g}", w.force.x, w.force.y, w.force.z);
+  for (const Wall& w : sim.walls())
+    ts_ << fmt::format(",{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", w.force.x, w.force.y, w.force.z, w.torque.x,
+                       w.torque.y, w.torque.z);
   ts_ << "\n";
   ts_.flush();
   if (!ts_) throw OutputError(fmt::format("writing '{}/timeseries.csv' failed (disk full?)", dir_));
