@@ -50,10 +50,14 @@ void MeshSurface::prepare() {
   const auto& t = mesh_.triangles;
   normal_.resize(t.size());
   area_.resize(t.size());
+  centre_.resize(t.size());
+  reach_.resize(t.size());
   for (std::size_t k = 0; k < t.size(); ++k) {
     const Vec3 n = cross(v[t[k][1]] - v[t[k][0]], v[t[k][2]] - v[t[k][0]]);
     area_[k] = 0.5 * norm(n);
     normal_[k] = normalized(n);
+    centre_[k] = (v[t[k][0]] + v[t[k][1]] + v[t[k][2]]) / 3.0;
+    reach_[k] = std::max({norm(v[t[k][0]] - centre_[k]), norm(v[t[k][1]] - centre_[k]), norm(v[t[k][2]] - centre_[k])});
   }
   // Edge adjacency.
   std::map<std::uint64_t, std::vector<std::pair<std::int32_t, int>>> edges;
@@ -132,16 +136,24 @@ void MeshSurface::for_triangles_near(const Vec3& x, double r, F&& f) const {
   const int x0 = idx(x.x - r, lo_.x, nx_), x1 = idx(x.x + r, lo_.x, nx_);
   const int y0 = idx(x.y - r, lo_.y, ny_), y1 = idx(x.y + r, lo_.y, ny_);
   const int z0 = idx(x.z - r, lo_.z, nz_), z1 = idx(x.z + r, lo_.z, nz_);
+  // Triangles whose bounding sphere the sphere cannot reach are skipped before
+  // the closest-point test; a triangle met in several bins is visited once.
   thread_local std::vector<std::int32_t> seen;
   seen.clear();
   for (int z = z0; z <= z1; ++z)
     for (int y = y0; y <= y1; ++y)
       for (int xx = x0; xx <= x1; ++xx) {
         const std::size_t c = (std::size_t(z) * ny_ + y) * nx_ + xx;
-        seen.insert(seen.end(), bin_tris_.begin() + bin_start_[c], bin_tris_.begin() + bin_start_[c + 1]);
+        for (std::int32_t k = bin_start_[c]; k < bin_start_[c + 1]; ++k) {
+          const std::int32_t t = bin_tris_[k];
+          const double reach = r + reach_[t];
+          if (norm2(x - centre_[t]) < reach * reach) seen.push_back(t);
+        }
       }
-  std::sort(seen.begin(), seen.end());
-  seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+  if (x0 != x1 || y0 != y1 || z0 != z1) {
+    std::sort(seen.begin(), seen.end());
+    seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+  }
   for (std::int32_t t : seen) f(t);
 }
 

@@ -59,6 +59,8 @@ class MeshSurface {
   TriangleMesh mesh_;
   std::vector<Vec3> normal_;
   std::vector<double> area_;
+  std::vector<Vec3> centre_;     // bounding sphere of each triangle, to skip far ones cheaply
+  std::vector<double> reach_;
   std::vector<std::array<std::int32_t, 3>> neighbour_;  // across edge k = (v[k], v[k+1]); -1 on a boundary
   std::vector<std::int32_t> vertex_start_, vertex_tris_; // triangles around each vertex
   Vec3 lo_, hi_;
