@@ -14,16 +14,22 @@
 namespace demix {
 namespace {
 
-Simulation sim_for(const devices::Device& d, double dt) {
+// Glass spheres (species 0) and steel walls (species 1).
+Simulation glass_and_steel(double friction, double dt) {
   Simulation sim;
   sim.materials().add_species({"glass", 2500, 1e7, 0.25});
   sim.materials().add_species({"steel", 0, 1e7, 0.3});
   PairInput pi;
   pi.restitution = 0.3;
-  pi.friction = 0.5;
+  pi.friction = friction;
   sim.materials().set_default(pi);
   sim.materials().finalize();
   sim.set_time_step(dt);
+  return sim;
+}
+
+Simulation sim_for(const devices::Device& d, double dt) {
+  Simulation sim = glass_and_steel(0.5, dt);
   for (const auto& dw : d.walls) {
     Wall w;
     w.name = dw.name;
@@ -92,15 +98,7 @@ TEST(DeviceRuns, MeshedDrumMovesTheBedAsTheAnalyticDrum) {
   const devices::Drum drum;  // radius 50 mm, length 50 mm, axis y
   const double omega = 30 * 2 * std::numbers::pi / 60;
   auto run = [&](bool meshed) {
-    Simulation sim;
-    sim.materials().add_species({"glass", 2500, 1e7, 0.25});
-    sim.materials().add_species({"steel", 0, 1e7, 0.3});
-    PairInput pi;
-    pi.restitution = 0.3;
-    pi.friction = 0.6;
-    sim.materials().set_default(pi);
-    sim.materials().finalize();
-    sim.set_time_step(2e-5);
+    Simulation sim = glass_and_steel(0.6, 2e-5);
     Motion spin;
     spin.type = MotionType::Rotation;
     spin.axis = {0, 1, 0};

@@ -57,7 +57,6 @@ Simulation build_simulation(const Scenario& sc, std::vector<std::string>& warnin
     const std::size_t n = read_particles_csv(sc.initial->csv_path, sc.initial->species_of_type, sim);
     if (n == 0) warnings.push_back(fmt::format("initial state '{}' holds no particles", sc.initial->csv_path));
   }
-  (void)warnings;
   return sim;
 }
 

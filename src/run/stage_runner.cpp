@@ -75,6 +75,12 @@ void run_pour(Simulation& sim, const PourSpec& pour, PourState& ps, double stage
 }
 
 
+// Steps between frames of a stage (0: a frame at its end only).
+long long frame_every(const Scenario& sc, const StageConfig& st) {
+  const double dt = st.frame_interval ? *st.frame_interval : sc.output.frame_interval;
+  return dt > 0 ? std::max(1LL, std::llround(dt / sc.time_step)) : 0;
+}
+
 class StageRunner {
  public:
   StageRunner(const Scenario& sc, const RunOptions& opt)
@@ -307,8 +313,7 @@ void StageRunner::run_stage_actions(const StageConfig& st) {
 }
 
 bool StageRunner::stage_loop(const StageConfig& st) {
-  const double frame_dt = st.frame_interval ? *st.frame_interval : sc_.output.frame_interval;
-  const long long frame_every = frame_dt > 0 ? std::max(1LL, std::llround(frame_dt / sc_.time_step)) : 0;
+  const long long every = frame_every(sc_, st);
   long long target_steps = -1;
   if (st.end.kind == StageEnd::Kind::Time) target_steps = std::llround(st.end.time / sc_.time_step);
   if (st.end.kind == StageEnd::Kind::Steps) target_steps = st.end.steps;
@@ -356,7 +361,7 @@ bool StageRunner::stage_loop(const StageConfig& st) {
     rep_.particle_steps += static_cast<double>(sim_.particles().size());
     guards_.after_step(sim_, st.name, lost_before, energy_input);
     if (k_ % ts_every_ == 0) out_.write_timeseries_row(sim_, st.name);
-    if (frame_every > 0 && k_ % frame_every == 0) out_.write_frame(sim_);
+    if (every > 0 && k_ % every == 0) out_.write_frame(sim_);
     if ((k_ & 63) == 0) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_t0_).count();
       const double frac = max_steps > 0 ? double(k_) / double(max_steps) : -1;
@@ -374,9 +379,8 @@ void StageRunner::finish_stage(const StageConfig& st) {
   rep_.sim_time = sim_.time() - stage_start_;
   rep_.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_t0_).count();
   if (k_ % ts_every_ != 0) out_.write_timeseries_row(sim_, st.name);
-  const double frame_dt = st.frame_interval ? *st.frame_interval : sc_.output.frame_interval;
-  const long long frame_every = frame_dt > 0 ? std::max(1LL, std::llround(frame_dt / sc_.time_step)) : 0;
-  if (frame_every == 0 || k_ % frame_every != 0) out_.write_frame(sim_);
+  const long long every = frame_every(sc_, st);
+  if (every == 0 || k_ % every != 0) out_.write_frame(sim_);
   report_.stages.push_back(rep_);
   std::fprintf(stderr, "stage '%s': %lld steps, %.4g s simulated, %.3g s wall, %.3g particle-steps/s (%s)\n",
                rep_.name.c_str(), rep_.steps, rep_.sim_time, rep_.wall_seconds,
