@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Install the Debian packages demix needs, only those that are missing.
 set -euo pipefail
-pkgs=(cmake ninja-build g++ pkg-config libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+pkgs=(cmake ninja-build g++ pkg-config libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libfmt-dev libeigen3-dev
       libgtest-dev libbenchmark-dev python3 python3-vtk9 python3-matplotlib python3-numpy
       clang libclang-rt-14-dev)
 missing=()

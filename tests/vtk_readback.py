@@ -17,6 +17,11 @@ reads back every kind of file the run writes:
                               velocity, angular_velocity, force (3) exist
   frames/*.vtp                vtkXMLPolyDataReader: cells exist, and the 'wall'
                               cell array names every wall of the scenario
+  contacts.pvd, frames/contacts_*.vtp, probes/chains_*.vtp
+                              vtkXMLPolyDataReader: one line per contact with
+                              normal_force (1), normal (3), i, j, and the frame's
+                              TimeValue field equal to the .pvd time
+  probes/*.csv                parsed with csv: every row has every column
   timeseries.csv, summary.json  parsed with csv and json
 The last line is 'vtk_readback: N passed, M failed'; the exit code is non-zero
 when anything failed.
@@ -126,6 +131,7 @@ open = ["+z"]
 [output]
 frame_interval = 0.002
 timeseries_interval = 0.001
+contacts = true
 
 [[stage]]
 name = "fill"
@@ -140,6 +146,25 @@ diameter = {DIAMETER}
 [[stage]]
 name = "settle"
 end = {{ steps = 150 }}
+
+# Long enough for the beads to come to rest on the floor (contacts to draw),
+# with a frame at its end only.
+[[stage]]
+name = "rest"
+end = {{ steps = 10000 }}
+frame_interval = 0.0
+
+[[probe]]
+name = "chains"
+measure = "force_chains"
+force_factor = 0.0
+with_walls = true
+every = 0.02
+
+[[probe]]
+name = "net"
+measure = "contacts"
+every = 0.002
 """
 
 PARTICLE_ARRAYS = {"id": 1, "species": 1, "radius": 1, "velocity": 3, "angular_velocity": 3, "force": 3}
@@ -219,7 +244,7 @@ def main():
     check(summary.get("status") == "ok", f"summary status is ok: {summary.get('status')}")
     n = summary.get("particles")
     check(n == COUNT, f"summary.json: {COUNT} particles (got {n})")
-    check([s.get("name") for s in summary.get("stages", [])] == ["fill", "settle"], "summary lists both stages")
+    check([s.get("name") for s in summary.get("stages", [])] == ["fill", "settle", "rest"], "summary lists the stages")
 
     # timeseries.csv
     with open(os.path.join(out, "timeseries.csv"), newline="") as f:
@@ -294,6 +319,36 @@ def main():
                   f"{os.path.basename(path)}: every wall (plane ... box) is drawn: {sorted(present)}")
         bounds = poly.GetBounds()
         check(all(math.isfinite(b) for b in bounds), f"{os.path.basename(path)}: finite bounds {bounds}")
+
+    # Contacts: every frame's, and the force-chain probe's, as VTK lines.
+    centries = read_pvd(os.path.join(out, "contacts.pvd"))
+    check([t for t, _ in centries] == [t for t, _ in pentries], "contacts.pvd has a frame for each particle frame")
+    chain_entries = read_pvd(os.path.join(out, "probes", "chains.pvd"))
+    # Samples at steps 0, 1000, ..., 10000 of the 10300 (every = 0.02 s = 1000 steps).
+    check(len(chain_entries) == 11, f"the force-chain probe wrote a frame per sample ({len(chain_entries)})")
+    lines_seen = 0
+    for t, path in centries + chain_entries:
+        poly = read_vtk(vtk, vtk.vtkXMLPolyDataReader, path)
+        nc = poly.GetNumberOfCells()
+        lines_seen += nc
+        check(poly.GetNumberOfLines() == nc, f"{os.path.basename(path)}: cells are lines")
+        check(poly.GetNumberOfPoints() == 2 * nc, f"{os.path.basename(path)}: two points per contact")
+        cd = poly.GetCellData()
+        for name, comps in {"normal_force": 1, "normal": 3, "contact_point": 3, "i": 1, "j": 1}.items():
+            arr = cd.GetArray(name)
+            if check(arr is not None, f"{os.path.basename(path)} has cell array '{name}'"):
+                check(arr.GetNumberOfComponents() == comps and arr.GetNumberOfTuples() == nc,
+                      f"'{name}': {comps} components, one tuple per contact")
+        tv = poly.GetFieldData().GetArray("TimeValue")
+        if check(tv is not None, f"{os.path.basename(path)} has field TimeValue"):
+            check(abs(tv.GetValue(0) - t) < 1e-9, f"{os.path.basename(path)}: TimeValue {tv.GetValue(0)} is {t}")
+    check(lines_seen > 0, f"the settled particles have contacts ({lines_seen} lines in all)")
+    for name in sorted(os.listdir(os.path.join(out, "probes"))):
+        if name.endswith(".csv"):
+            with open(os.path.join(out, "probes", name), newline="") as f:
+                prow = list(csv.reader(f))
+            check(len(prow) > 1 and all(len(r) == len(prow[0]) for r in prow),
+                  f"probes/{name}: a header and rows of equal length")
 
     # Atomic writes leave no temporaries.
     tmps = [os.path.join(d, f) for d, _, fs in os.walk(out) for f in fs if f.endswith(".tmp")]

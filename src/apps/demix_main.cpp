@@ -1,5 +1,7 @@
 // The demix command line: `demix check FILE` validates a scenario,
-// `demix run FILE --out DIR` runs it.
+// `demix run FILE --out DIR` runs it, `demix analyze FILE RUN` applies the
+// scenario's probes to a run's saved frames, `demix plot DIR` draws probe
+// output as PNG figures, `demix compare` compares series and sets of runs.
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
@@ -7,6 +9,8 @@
 
 #include "core/error.hpp"
 #include "fmt/format.h"
+#include "compare_command.hpp"
+#include "run/analyze.hpp"
 #include "run/run.hpp"
 #include "scenario/scenario.hpp"
 
@@ -64,6 +68,28 @@ int run(const std::string& file, const std::string& out, int threads, bool quiet
   return 0;
 }
 
+int analyze(const std::string& file, const std::string& run_dir, const std::string& out) {
+  using namespace demix;
+  const Scenario sc = load_scenario(file);
+  const AnalyzeReport rep = analyze_run(sc, run_dir, out);
+  for (const auto& w : rep.warnings) fmt::print(stderr, "warning: {}\n", w);
+  fmt::print(stderr, "{} frames analysed; probe output in {}\n", rep.frames, rep.out_dir);
+  return 0;
+}
+
+// Plots are drawn by scripts/demix_plot.py (Debian's python3-matplotlib).
+int plot(const std::string& dir, const std::string& out) {
+  const std::string script = std::string(DEMIX_SCRIPTS_DIR) + "/demix_plot.py";
+  auto quote = [](const std::string& s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
+  const std::string cmd = "/usr/bin/python3 " + quote(script) + " " + quote(dir) + (out.empty() ? "" : " " + quote(out));
+  const int rc = std::system(cmd.c_str());
+  return rc == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -85,9 +111,22 @@ int main(int argc, char** argv) {
   out_opt->excludes(resume_opt);
   run_cmd->add_option("--threads", threads, "threads to use")->check(CLI::PositiveNumber);
   run_cmd->add_flag("--quiet", quiet, "no progress line");
+  std::string run_dir, plot_dir;
+  auto* analyze_cmd = app.add_subcommand("analyze", "apply a scenario's [[probe]] tables to a finished run's frames");
+  analyze_cmd->add_option("file", file, "scenario file with the probes (TOML)")->required();
+  analyze_cmd->add_option("run", run_dir, "the run's output folder")->required();
+  analyze_cmd->add_option("--out", out, "where the probe files go (default RUN/analysis)");
+  auto* plot_cmd = app.add_subcommand("plot", "draw the probe output of a folder as PNG figures");
+  plot_cmd->add_option("dir", plot_dir, "a run folder, its probes/ or analysis/ folder")->required();
+  plot_cmd->add_option("--out", out, "where the figures go (default: beside the CSV files)");
+  CompareOptions cmp;
+  auto* compare_cmd = add_compare_command(app, cmp);
   CLI11_PARSE(app, argc, argv);
   try {
     if (*check_cmd) return check(file);
+    if (*analyze_cmd) return analyze(file, run_dir, out);
+    if (*plot_cmd) return plot(plot_dir, out);
+    if (*compare_cmd) return run_compare(cmp);
     if (out.empty() && resume_dir.empty()) {
       std::fprintf(stderr, "error: give --out DIR for a new run or --resume DIR to continue one\n");
       return 2;

@@ -43,4 +43,12 @@ void Region::bounds(Vec3& blo, Vec3& bhi) const {
   }
 }
 
+bool Region::contains(Vec3 x) const {
+  if (kind == Kind::Box)
+    return x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
+  const Vec3 d = x - base;
+  const double s = dot(d, axis);
+  return s >= 0 && s <= height && norm2(d - axis * s) <= radius * radius;
+}
+
 }  // namespace demix

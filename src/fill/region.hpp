@@ -18,6 +18,8 @@ struct Region {
   bool sample_centre(double r, Rng& rng, Vec3& out) const;
   // Bounding box (for spatial hashing).
   void bounds(Vec3& blo, Vec3& bhi) const;
+  // Whether a point (a particle centre) lies inside.
+  bool contains(Vec3 x) const;
 };
 
 }  // namespace demix

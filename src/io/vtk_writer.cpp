@@ -60,14 +60,23 @@ std::vector<double> flatten(const std::vector<Vec3>& v) {
 
 const char* kHeader = "<?xml version=\"1.0\"?>\n";
 
+// The simulated time as the field ParaView and demix analyze read.
+void time_value(std::ostream& out, double time) {
+  out << "<DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"binary\">\n";
+  base64_block(out, &time, sizeof time);
+  out << "\n</DataArray>\n";
+}
+
 }  // namespace
 
-void write_particles_vtu(const std::string& path, const Particles& p) {
+void write_particles_vtu(const std::string& path, const Particles& p, double time) {
   write_atomically(path, [&](std::ostream& out) {
     const std::size_t n = p.size();
     out << kHeader
         << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-        << "<UnstructuredGrid>\n<Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n";
+        << "<UnstructuredGrid>\n<FieldData>\n";
+    time_value(out, time);
+    out << "</FieldData>\n<Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n";
     out << "<PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
     data_array(out, "id", 1, p.id);
     std::vector<std::int32_t> sp(p.species.begin(), p.species.end());
@@ -194,6 +203,50 @@ void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, do
     data_array(out, "connectivity", 1, conn);
     data_array(out, "offsets", 1, offs);
     out << "</Polys>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+  });
+}
+
+void write_contacts_vtp(const std::string& path, const Snapshot& s, const std::vector<ContactRecord>& contacts) {
+  std::vector<Vec3> pts;
+  std::vector<double> force, normal, point;
+  std::vector<std::int32_t> ci, cj, si, sj;
+  pts.reserve(2 * contacts.size());
+  for (const ContactRecord& c : contacts) {
+    pts.push_back(s.x[c.i]);
+    pts.push_back(c.with_wall() ? c.point : s.x[c.j]);
+    force.push_back(c.normal_force);
+    for (int d = 0; d < 3; ++d) {
+      normal.push_back(c.normal[d]);
+      point.push_back(c.point[d]);
+    }
+    ci.push_back(c.i);
+    cj.push_back(c.j);
+    si.push_back(s.species[c.i]);
+    sj.push_back(c.with_wall() ? -1 : s.species[c.j]);
+  }
+  write_atomically(path, [&](std::ostream& out) {
+    out << kHeader
+        << "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+        << "<PolyData>\n<FieldData>\n";
+    time_value(out, s.time);
+    out << "</FieldData>\n<Piece NumberOfPoints=\"" << pts.size() << "\" NumberOfLines=\"" << contacts.size()
+        << "\">\n<CellData Scalars=\"normal_force\">\n";
+    data_array(out, "normal_force", 1, force);
+    data_array(out, "normal", 3, normal);
+    data_array(out, "contact_point", 3, point);
+    data_array(out, "i", 1, ci);
+    data_array(out, "j", 1, cj);
+    data_array(out, "species_i", 1, si);
+    data_array(out, "species_j", 1, sj);
+    out << "</CellData>\n<Points>\n";
+    data_array(out, "Points", 3, flatten(pts));
+    out << "</Points>\n<Lines>\n";
+    std::vector<std::int64_t> conn(pts.size()), offs(contacts.size());
+    for (std::size_t k = 0; k < pts.size(); ++k) conn[k] = static_cast<std::int64_t>(k);
+    for (std::size_t k = 0; k < contacts.size(); ++k) offs[k] = static_cast<std::int64_t>(2 * k + 2);
+    data_array(out, "connectivity", 1, conn);
+    data_array(out, "offsets", 1, offs);
+    out << "</Lines>\n</Piece>\n</PolyData>\n</VTKFile>\n";
   });
 }
 

@@ -7,13 +7,20 @@
 #include <string>
 #include <vector>
 
+#include "measure/snapshot.hpp"
 #include "sim/simulation.hpp"
 
 namespace demix {
 
-void write_particles_vtu(const std::string& path, const Particles& p);
+void write_particles_vtu(const std::string& path, const Particles& p, double time);
 // `extent` sizes infinite planes and unbounded cylinders (half-size, m).
 void write_walls_vtp(const std::string& path, const std::vector<Wall>& walls, double extent, Vec3 centre);
+
+// Contacts as VTK lines (force chains in ParaView): a line from particle i's
+// centre to particle j's centre, or to the contact point for a wall contact;
+// cell data normal_force (N), normal, contact point, i, j (wall contacts: j =
+// -1 - wall index), species pair. demix analyze reads these files back.
+void write_contacts_vtp(const std::string& path, const Snapshot& s, const std::vector<ContactRecord>& contacts);
 
 struct PvdEntry {
   double time;

@@ -1,5 +1,7 @@
 #include "run/run_output.hpp"
 
+#include "measure/snapshot_of.hpp"
+
 #include <filesystem>
 
 #include "core/error.hpp"
@@ -17,14 +19,16 @@ RunOutput::RunOutput(const std::string& dir, bool vtk, bool resume) : dir_(dir),
   // Frames of an earlier run in the same folder would be mistaken for this one's.
   if (fs::exists(fs::path(dir) / "frames"))
     for (const auto& e : fs::directory_iterator(fs::path(dir) / "frames")) fs::remove(e.path(), ec);
-  for (const char* f : {"particles.pvd", "walls.pvd", "timeseries.csv", "summary.json", "final_state.csv"}) fs::remove(fs::path(dir) / f, ec);
+  for (const char* f : {"particles.pvd", "walls.pvd", "contacts.pvd", "timeseries.csv", "summary.json", "final_state.csv"})
+    fs::remove(fs::path(dir) / f, ec);
+  fs::remove_all(fs::path(dir) / "probes", ec);
 }
 
 void RunOutput::write_frame(const Simulation& sim) {
   if (!vtk_) return;
   const std::string pname = fmt::format("frames/particles_{:06}.vtu", frame_);
   const std::string wname = fmt::format("frames/walls_{:06}.vtp", frame_);
-  write_particles_vtu((fs::path(dir_) / pname).string(), sim.particles());
+  write_particles_vtu((fs::path(dir_) / pname).string(), sim.particles(), sim.time());
   // Infinite planes and cylinders are drawn over the region the particles occupy.
   Vec3 lo{1e300, 1e300, 1e300}, hi = -lo;
   for (const Vec3& x : sim.particles().x)
@@ -37,6 +41,13 @@ void RunOutput::write_frame(const Simulation& sim) {
   write_walls_vtp((fs::path(dir_) / wname).string(), sim.walls(), extent, (lo + hi) * 0.5);
   particle_entries_.push_back({sim.time(), pname, 0});
   wall_entries_.push_back({sim.time(), wname, 0});
+  if (contacts_) {
+    const std::string cname = fmt::format("frames/contacts_{:06}.vtp", frame_);
+    const Snapshot s = snapshot_of(sim, true);
+    write_contacts_vtp((fs::path(dir_) / cname).string(), s, s.contacts);
+    contact_entries_.push_back({sim.time(), cname, 0});
+    write_pvd((fs::path(dir_) / "contacts.pvd").string(), contact_entries_);
+  }
   write_pvd((fs::path(dir_) / "particles.pvd").string(), particle_entries_);
   write_pvd((fs::path(dir_) / "walls.pvd").string(), wall_entries_);
   ++frame_;
@@ -64,10 +75,12 @@ void RunOutput::load(BinaryReader& r, const Simulation& sim) {
   const auto n = r.get<std::uint64_t>();
   particle_entries_.clear();
   wall_entries_.clear();
+  contact_entries_.clear();
   for (std::uint64_t k = 0; k < n; ++k) {
     const double t = r.get<double>();
     particle_entries_.push_back({t, r.get_string(), 0});
     wall_entries_.push_back({t, r.get_string(), 0});
+    if (contacts_) contact_entries_.push_back({t, fmt::format("frames/contacts_{:06}.vtp", k), 0});
   }
   const auto ts_size = r.get<std::uint64_t>();
   header_names(sim);
@@ -94,6 +107,7 @@ void RunOutput::load(BinaryReader& r, const Simulation& sim) {
   if (vtk_) {
     write_pvd((fs::path(dir_) / "particles.pvd").string(), particle_entries_);
     write_pvd((fs::path(dir_) / "walls.pvd").string(), wall_entries_);
+    if (contacts_) write_pvd((fs::path(dir_) / "contacts.pvd").string(), contact_entries_);
   }
 }
 

@@ -3,6 +3,8 @@
 //   particles.pvd, walls.pvd      ParaView collections (open these)
 //   frames/particles_NNNNNN.vtu   particle frames
 //   frames/walls_NNNNNN.vtp       wall surfaces at the same instants
+//   frames/contacts_NNNNNN.vtp    contacts as lines with their force ([output] contacts = true)
+//   probes/                       what the scenario's probes measured (measure/probe.hpp)
 //   timeseries.csv                global quantities over time (units in the header)
 //   summary.json                  per-stage steps, times and speeds; status
 //   final_state.csv               particles at the end, readable as an [initial] csv
@@ -49,6 +51,8 @@ class RunOutput {
                      const std::vector<StageReport>& stages, const std::vector<std::string>& warnings,
                      const nlohmann::json& extra);
 
+  // Also write the contacts of every frame (frames/contacts_NNNNNN.vtp, contacts.pvd).
+  void set_contacts(bool on) { contacts_ = on && vtk_; }
   const std::string& dir() const { return dir_; }
   int frames() const { return frame_; }
 
@@ -56,7 +60,8 @@ class RunOutput {
   std::string dir_;
   bool vtk_;
   int frame_ = 0;
-  std::vector<PvdEntry> particle_entries_, wall_entries_;
+  bool contacts_ = false;
+  std::vector<PvdEntry> particle_entries_, wall_entries_, contact_entries_;
   std::ofstream ts_;
   std::vector<std::string> species_names_;
   void header_names(const Simulation& sim);

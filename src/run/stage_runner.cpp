@@ -13,6 +13,8 @@
 #include "fmt/format.h"
 #include "io/atomic_file.hpp"
 #include "io/progress.hpp"
+#include "measure/probe.hpp"
+#include "measure/snapshot_of.hpp"
 #include "run/run.hpp"
 #include "run/guards.hpp"
 
@@ -85,7 +87,10 @@ class StageRunner {
  public:
   StageRunner(const Scenario& sc, const RunOptions& opt)
       : sc_(sc), opt_(opt), out_(opt.out_dir, sc.output.vtk, opt.resume), rng_(sc.seed),
-        guards_(sc.guards), progress_(opt.progress) {}
+        guards_(sc.guards), progress_(opt.progress),
+        probes_(sc.probes, (fs::path(opt.out_dir) / "probes").string(), sc.time_step) {
+    out_.set_contacts(sc.output.contacts);
+  }
 
   RunReport run();
 
@@ -96,6 +101,7 @@ class StageRunner {
   bool stage_loop(const StageConfig& st);  // false when interrupted
   void finish_stage(const StageConfig& st);
   void refresh_skin();
+  void sample_probes(const std::string& stage);
   void checkpoint();
   void summary(const std::string& status, const std::string& error);
   std::string checkpoint_path() const { return (fs::path(opt_.out_dir) / "checkpoint.bin").string(); }
@@ -108,6 +114,7 @@ class StageRunner {
   Guards guards_;
   Progress progress_;
   RunReport report_;
+  ProbeSet probes_;
   nlohmann::json extra_;
   long long ts_every_ = 100;
   // Position in the run.
@@ -132,6 +139,12 @@ void StageRunner::refresh_skin() {
   if (rmin > 0 && (sim_.neighbors().skin() == 0 || 0.4 * rmin < sim_.neighbors().skin())) sim_.set_skin(0.4 * rmin);
 }
 
+void StageRunner::sample_probes(const std::string& stage) {
+  bool contacts = false;
+  if (probes_.empty() || !probes_.any_due(sim_.step_count(), stage, contacts)) return;
+  probes_.sample_due(snapshot_of(sim_, contacts), sim_.step_count(), stage);
+}
+
 void StageRunner::summary(const std::string& status, const std::string& error) {
   out_.write_summary(sc_.file, status, error, report_.stages, report_.warnings, extra_);
 }
@@ -154,6 +167,7 @@ void StageRunner::start_fresh() {
   out_.open_timeseries(sim_);
   out_.write_timeseries_row(sim_, sc_.stages.front().name);
   out_.write_frame(sim_);
+  sample_probes(sc_.stages.front().name);
   next_checkpoint_time_ = sc_.checkpoint.interval;
 }
 
@@ -192,6 +206,7 @@ void StageRunner::checkpoint() {
   w.put(next_checkpoint_time_);
   guards_.save(w);
   out_.save(w);
+  probes_.save(w);
   const std::vector<char>& payload = w.bytes();
   const std::uint64_t sum = fnv1a(payload.data(), payload.size());
   const std::string version = DEMIX_VERSION;
@@ -278,6 +293,7 @@ void StageRunner::resume() {
   r.get(next_checkpoint_time_);
   guards_.load(r);
   out_.load(r, sim_);
+  probes_.load(r);
   if (!r.done()) throw RunError(fmt::format("'{}' has trailing data; it is corrupt", path));
   std::fprintf(stderr, "resumed from %s at t = %.6g s (stage '%s', step %lld)\n", path.c_str(), sim_.time(),
                stage_ < sc_.stages.size() ? sc_.stages[stage_].name.c_str() : "-", k_);
@@ -362,6 +378,7 @@ bool StageRunner::stage_loop(const StageConfig& st) {
     guards_.after_step(sim_, st.name, lost_before, energy_input);
     if (k_ % ts_every_ == 0) out_.write_timeseries_row(sim_, st.name);
     if (every > 0 && k_ % every == 0) out_.write_frame(sim_);
+    sample_probes(st.name);
     if ((k_ & 63) == 0) {
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_t0_).count();
       const double frac = max_steps > 0 ? double(k_) / double(max_steps) : -1;
@@ -434,6 +451,7 @@ RunReport StageRunner::run() {
       stage_started_ = false;
       summary("running", "");
     }
+    probes_.finish();
     out_.write_final_state(sim_);
     summary("ok", "");
   } catch (const Interrupted&) {

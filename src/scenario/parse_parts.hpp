@@ -16,5 +16,7 @@ Region region(const TomlReader& t, const std::map<std::string, Region>& named);
 SizeDistribution size(const TomlReader& t);
 InsertSpec insert(const TomlReader& t, const Scenario& s, const std::string& default_name);
 StageConfig stage(const TomlReader& t, Scenario& s);
+// [[probe]] (parse_probes.cpp); read after the stages, whose names it checks.
+ProbeSpec probe(const TomlReader& t, const Scenario& s);
 
 }  // namespace demix::parse

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "measure/probe_spec.hpp"
 #include "fill/insertion.hpp"
 #include "material/material_table.hpp"
 #include "sim/simulation.hpp"
@@ -54,6 +55,7 @@ struct OutputConfig {
   double frame_interval = 0;       // s; 0 = a frame at each stage end only
   double timeseries_interval = 0;  // s; 0 = every 100 steps
   bool vtk = true;
+  bool contacts = false;  // contacts of every frame as VTK lines (for force chains and demix analyze)
 };
 
 struct CheckpointConfig {
@@ -85,6 +87,7 @@ struct Scenario {
   std::optional<InitialState> initial;
   std::vector<StageConfig> stages;
   OutputConfig output;
+  std::vector<ProbeSpec> probes;
   CheckpointConfig checkpoint;
   GuardConfig guards;
   std::vector<std::string> warnings;

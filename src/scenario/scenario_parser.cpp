@@ -160,6 +160,7 @@ void output(const TomlReader& root, Scenario& sc) {
   sc.output.timeseries_interval = t->number("timeseries_interval", 0);
   t->non_negative("timeseries_interval", sc.output.timeseries_interval);
   sc.output.vtk = t->boolean("vtk", true);
+  sc.output.contacts = t->boolean("contacts", false);
   t->finish();
 }
 
@@ -215,6 +216,12 @@ Scenario parse_root(const toml::table& tbl, const std::string& file) {
     sc.stages.push_back(std::move(st));
   }
   if (sc.stages.empty()) root.fail("stage", "define at least one [[stage]] with a name and an end condition");
+  std::set<std::string> probe_names;
+  for (const auto& p : root.tables("probe")) {
+    ProbeSpec spec = parse::probe(p, sc);
+    if (!probe_names.insert(spec.name).second) p.fail("name", fmt::format("probe \"{}\" is given twice", spec.name));
+    sc.probes.push_back(std::move(spec));
+  }
   root.finish();
   return sc;
 }

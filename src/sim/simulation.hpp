@@ -14,6 +14,7 @@
 #include <optional>
 #include <vector>
 
+#include "measure/snapshot.hpp"
 #include "material/material_table.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "state/particles.hpp"
@@ -94,6 +95,9 @@ class Simulation {
   Vec3 momentum() const;
   // Smallest Rayleigh time over all particles (0 when empty).
   double rayleigh_time_step() const;
+  // Every contact of the current state with its normal force, re-evaluated
+  // without touching the run (contact_census.cpp).
+  void contact_census(std::vector<ContactRecord>& out) const;
 
   // Called when particles are added from outside (insertion): the neighbour
   // list is rebuilt before the next force computation.

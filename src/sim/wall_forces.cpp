@@ -10,6 +10,7 @@
 #include "contact/contact_law.hpp"
 #include "core/parallel.hpp"
 #include "sim/simulation.hpp"
+#include "sim/wall_contact.hpp"
 
 namespace demix {
 namespace {
@@ -91,9 +92,7 @@ void Simulation::wall_forces(double history_dt) {
     }
     // A wall switched on since the last rebuild has no list yet.
     const bool use_list = w < candidates_valid_.size() && candidates_valid_[w];
-    const bool identity = wall.pose.angle == 0 && wall.pose.displacement == Vec3{};
-    const Vec3 ref = wall.reference_point();
-    const Vec3 sv = wall.pose.surface_velocity;
+    const WallPoseView view(wall);
     for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
       const Primitive& prim = wall.primitives[k];
       const std::size_t slot = wall_prim_offset_[w] + k;
@@ -111,7 +110,7 @@ void Simulation::wall_forces(double history_dt) {
         for (std::size_t q = c * kChunk; q < end; ++q) {
           const std::size_t i = list ? static_cast<std::size_t>(list[q]) : q;
           const double ri = p.radius[i];
-          const auto hit = touch(prim, identity ? p.x[i] : wall.to_local(p.x[i]), ri);
+          const auto hit = touch(prim, view.local(p.x[i]), ri);
           if (!hit) {
             if (touching[i]) {
               hist[i] = ContactHistory{};
@@ -120,30 +119,14 @@ void Simulation::wall_forces(double history_dt) {
             continue;
           }
           touching[i] = 1;
-          ContactGeometry g;
-          g.normal = identity ? hit->normal : wall.dir_to_world(hit->normal);
-          g.overlap = hit->overlap;
-          g.r_eff = ri;
-          g.m_eff = p.mass[i];
-          // Lever arm R, the rigid-body convention of LAMMPS and LIGGGHTS wall
-          // contacts, which the analytic rolling and oblique-impact results
-          // assume; a wall absorbs angular momentum anyway.
-          g.arm_i = ri;
-          g.arm_j = 0;
-          g.inertia_roll = p.inertia[i] + p.mass[i] * ri * ri;
-          const Vec3 cp = identity ? hit->point : wall.to_world(hit->point);
-          // Wall material velocity at the contact point; a conveyor's surface
-          // speed counts only in the tangent plane.
-          const Vec3 vw = wall.pose.velocity + cross(wall.pose.angular_velocity, cp - ref) +
-                          (sv - g.normal * dot(sv, g.normal));
-          g.v_rel = p.v[i] - cross(p.omega[i] * g.arm_i, g.normal) - vw;
-          g.omega_rel = p.omega[i] - wall.pose.angular_velocity;
+          Vec3 cp;
+          const ContactGeometry g = wall_geometry(view, p, i, hit->normal, hit->point, hit->overlap, cp);
           const ContactResult r =
               evaluate_contact(materials_.pair(p.species[i], wall.species), g, hist[i], history_dt);
           p.force[i] += r.force;
           p.torque[i] += r.torque_i;
           chunk_wall_force_[c] -= r.force;
-          chunk_wall_torque_[c] += cross(cp - ref, -r.force) + r.torque_j;
+          chunk_wall_torque_[c] += cross(cp - view.ref, -r.force) + r.torque_j;
           ++chunk_contacts_[c];
           chunk_max_ratio_[c] = std::max(chunk_max_ratio_[c], g.overlap / ri);
         }
@@ -173,15 +156,13 @@ void Simulation::mesh_wall_forces(std::size_t w, double history_dt, std::size_t&
   const std::size_t base = wall_prim_offset_[w];
   const std::vector<std::int32_t>& list = wall_candidates_[base];
   const std::size_t count = use_list ? list.size() : p.size();
-  const bool identity = wall.pose.angle == 0 && wall.pose.displacement == Vec3{};
-  const Vec3 ref = wall.reference_point();
-  const Vec3 sv = wall.pose.surface_velocity;
+  const WallPoseView view(wall);
   constexpr int K = Wall::kMeshSlots;
   MeshContact found[K];
   for (std::size_t q = 0; q < count; ++q) {
     const std::size_t i = use_list ? static_cast<std::size_t>(list[q]) : q;
     const double ri = p.radius[i];
-    const int n = mesh.contacts(identity ? p.x[i] : wall.to_local(p.x[i]), ri, found, K);
+    const int n = mesh.contacts(view.local(p.x[i]), ri, found, K);
     // Match new contacts to slots: a slot in use whose normal is within
     // about 37 degrees of the new one carries on; otherwise a free slot.
     int slot_of[K];
@@ -216,25 +197,14 @@ void Simulation::mesh_wall_forces(std::size_t w, double history_dt, std::size_t&
       if (!wall_touching_[base + s][i]) wall_hist_[base + s][i] = ContactHistory{};
       wall_touching_[base + s][i] = 1;
       wall_slot_normal_[base + s][i] = found[c].normal;
-      ContactGeometry g;
-      g.normal = identity ? found[c].normal : wall.dir_to_world(found[c].normal);
-      g.overlap = found[c].overlap;
-      g.r_eff = ri;
-      g.m_eff = p.mass[i];
-      g.arm_i = ri;  // rigid-body convention, as for analytic walls
-      g.arm_j = 0;
-      g.inertia_roll = p.inertia[i] + p.mass[i] * ri * ri;
-      const Vec3 cp = identity ? found[c].point : wall.to_world(found[c].point);
-      const Vec3 vw =
-          wall.pose.velocity + cross(wall.pose.angular_velocity, cp - ref) + (sv - g.normal * dot(sv, g.normal));
-      g.v_rel = p.v[i] - cross(p.omega[i] * g.arm_i, g.normal) - vw;
-      g.omega_rel = p.omega[i] - wall.pose.angular_velocity;
+      Vec3 cp;
+      const ContactGeometry g = wall_geometry(view, p, i, found[c].normal, found[c].point, found[c].overlap, cp);
       const ContactResult r =
           evaluate_contact(materials_.pair(p.species[i], wall.species), g, wall_hist_[base + s][i], history_dt);
       p.force[i] += r.force;
       p.torque[i] += r.torque_i;
       wall.force -= r.force;
-      wall.torque += cross(cp - ref, -r.force) + r.torque_j;
+      wall.torque += cross(cp - view.ref, -r.force) + r.torque_j;
       wall.triangle_force[found[c].triangle] += std::fabs(r.normal_force);
       ++contacts;
       max_ratio = std::max(max_ratio, g.overlap / ri);

@@ -1,0 +1,15 @@
+#pragma once
+// The probe factories of each family of measures (probe.cpp dispatches).
+#include <map>
+#include <memory>
+#include <tuple>
+
+#include "measure/probe.hpp"
+
+namespace demix {
+
+std::unique_ptr<Probe> make_segregation_probe(const ProbeSpec& spec, const std::string& dir);
+std::unique_ptr<Probe> make_contact_probe(const ProbeSpec& spec, const std::string& dir);
+std::unique_ptr<Probe> make_flow_probe(const ProbeSpec& spec, const std::string& dir);
+
+}  // namespace demix
