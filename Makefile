@@ -25,12 +25,18 @@ validate: build
 demo: build
 	@$(BUILD)/demix run examples/vibrated_bed/vibrated_bed.toml --out $(DEMO_OUT)
 	@$(PY) scripts/plot_heights.py $(DEMO_OUT)/timeseries.csv $(DEMO_OUT)/heights.png
+	@$(BUILD)/demix plot $(DEMO_OUT)
 	@echo ""
 	@echo "demo results in $(DEMO_OUT)/:"
 	@echo "  particles.pvd, walls.pvd   open in ParaView (frames in $(DEMO_OUT)/frames/)"
+	@echo "  contacts.pvd               contacts as lines coloured by normal force (force chains)"
 	@echo "  timeseries.csv             kinetic energy, contacts, mean heights per species, wall forces"
 	@echo "  summary.json               stages, steps, speeds"
 	@echo "  heights.png                mean height of large and small spheres over time"
+	@echo "  probes/segregation.png     D_sv and D_sr over the vibration with the fitted kinetics"
+	@echo "                             (values in probes/segregation.json)"
+	@echo "  probes/*.png               Lacey/Danckwerts/RSD by bin size, coordination and contacts by type,"
+	@echo "                             rose diagrams, height and radius densities, number maps"
 
 # The dense-bed benchmark of ../shared/bench (demix only).
 bench: build
