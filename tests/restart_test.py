@@ -72,6 +72,26 @@ interval = 0.01
 [[stage.pour.component]]
 species = "glass"
 diameter = 0.004
+# Probes with state across checkpoints: files, id sets, stored samples.
+[[probe]]
+name = "net"
+measure = "contacts"
+every = 0.01
+[[probe]]
+name = "chains"
+measure = "force_chains"
+every = 0.03
+[[probe]]
+name = "stream"
+measure = "discharge"
+species = ["glass"]
+outlet = { point = [0.0, 0.0, 0.09], normal = [0.0, 0.0, 1.0] }
+every = 0.005
+[[probe]]
+name = "core"
+measure = "radial_area"
+species = ["glass"]
+every = 0.02
 """
 
 failures = []
@@ -91,7 +111,9 @@ def check(ok, what):
 def same_outputs(a, b):
     names = ["final_state.csv", "timeseries.csv", "particles.pvd", "walls.pvd"]
     names += ["frames/" + f for f in sorted(os.listdir(os.path.join(a, "frames")))]
+    names += ["probes/" + f for f in sorted(os.listdir(os.path.join(a, "probes")))]
     extra = set(os.listdir(os.path.join(b, "frames"))) - set(os.listdir(os.path.join(a, "frames")))
+    extra |= set(os.listdir(os.path.join(b, "probes"))) - set(os.listdir(os.path.join(a, "probes")))
     bad = [n for n in names if not os.path.exists(os.path.join(b, n)) or not filecmp.cmp(os.path.join(a, n), os.path.join(b, n), shallow=False)]
     return bad + sorted(extra)
 
