@@ -15,6 +15,11 @@ add_test(NAME vtk_readback
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/vtk_readback.py $<TARGET_FILE:demix>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/vtk_readback_out)
 
+# demix analyze, plot and compare from the command line.
+add_test(NAME measure_cli
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/measure_cli_test.py $<TARGET_FILE:demix>
+                 ${CMAKE_CURRENT_BINARY_DIR}/measure_cli_out)
+
 # Validation runs: minutes each, label `validation` (make validate).
 add_test(NAME validation_vibrated_bed
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/vibrated_bed_check.py $<TARGET_FILE:demix>

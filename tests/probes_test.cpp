@@ -175,6 +175,70 @@ TEST(DischargeProbe, MassFlowAndFinesFraction) {
   EXPECT_EQ(r2, "1,9,8,6,0.666666667,1,3,6");
 }
 
+// Study 002's normalised radial area: the core boundary comes from the last
+// sample (cells where the core species is at least half), and is applied to
+// every sample.
+TEST(RadialAreaProbe, BoundaryFromTheReferenceAppliedToEverySample) {
+  const fs::path dir = fresh_dir("radial_area");
+  ProbeSpec p = spec(Measure::RadialArea, "core");
+  p.species = {0};
+  p.plane_u = {1, 0, 0};
+  p.plane_v = {0, 0, 1};
+  p.cell = 0.01;
+  auto probe = make_probe(p, dir.string());
+  // Early: the 4 core particles spread over cells far apart, 4 others at the centre.
+  Snapshot a = two_species(0.0);
+  add(a, 0, 0, {0.005, 0, 0.005}, 1);
+  add(a, 1, 0, {0.035, 0, 0.005}, 1);
+  add(a, 2, 0, {0.035, 0, 0.035}, 1);
+  add(a, 3, 0, {0.005, 0, 0.035}, 1);
+  for (int k = 0; k < 4; ++k) add(a, 4 + k, 1, {0.011 + 0.002 * k, 0, 0.015}, 1);
+  probe->sample(a);
+  // Final: the core particles in the centre cell, the others outside.
+  Snapshot b = two_species(1.0);
+  for (int k = 0; k < 4; ++k) add(b, k, 0, {0.011 + 0.002 * k, 0, 0.015}, 1);
+  add(b, 4, 1, {0.005, 0, 0.005}, 1);
+  add(b, 5, 1, {0.035, 0, 0.005}, 1);
+  add(b, 6, 1, {0.035, 0, 0.035}, 1);
+  add(b, 7, 1, {0.005, 0, 0.035}, 1);
+  probe->sample(b);
+  probe->finish();
+  EXPECT_EQ(read_text(dir / "core_mask.csv"), "u_m,v_m\n0.015,0.015\n");
+  // Early: no core particle inside the boundary; final: 4 of 8.
+  EXPECT_EQ(read_text(dir / "core.csv"), "time_s,normalised_radial_area\n0,0\n1,0.5\n");
+}
+
+// Study 002's flowing layer: only particles faster than the threshold
+// (relative to the drum's rotation) count; the first species is faster in
+// two samples of three.
+TEST(FlowingLayerProbe, ShareFasterMeanDifferenceAndSpread) {
+  const fs::path dir = fresh_dir("flowing_layer");
+  ProbeSpec p = spec(Measure::FlowingLayer, "layer");
+  p.species = {0, 1};
+  p.speed_threshold = 0.05;
+  auto probe = make_probe(p, dir.string());
+  const double first[3] = {0.3, 0.2, 0.1}, second[3] = {0.1, 0.1, 0.2};
+  for (int k = 0; k < 3; ++k) {
+    Snapshot s = two_species(k);
+    add(s, 0, 0, {0, 0, 0}, 1);
+    s.v.back() = {first[k], 0, 0};
+    add(s, 1, 1, {0, 0, 0}, 1);
+    s.v.back() = {0, second[k], 0};
+    add(s, 2, 1, {0, 0, 0}, 1);
+    s.v.back() = {0.01, 0, 0};  // below the threshold: not in the layer
+    probe->sample(s);
+  }
+  probe->finish();
+  const auto j = nlohmann::json::parse(read_text(dir / "layer.json"));
+  EXPECT_EQ(j["samples_with_both"].get<int>(), 3);
+  EXPECT_NEAR(j["share_first_faster"].get<double>(), 2.0 / 3.0, 1e-12);
+  // Differences 0.2, 0.1, -0.1: mean 0.0667, sample standard deviation 0.1528.
+  EXPECT_NEAR(j["mean_difference_m_s"].get<double>(), 0.2 / 3, 1e-12);
+  EXPECT_NEAR(j["spread_m_s"].get<double>(), std::sqrt((std::pow(0.2 - 0.2 / 3, 2) + std::pow(0.1 - 0.2 / 3, 2) +
+                                                        std::pow(-0.1 - 0.2 / 3, 2)) / 2),
+              1e-12);
+}
+
 const char* kRunScenario = R"(
 [simulation]
 time_step = 2e-5
