@@ -182,5 +182,42 @@ TEST(MeshWall, SphereInMeshedBoxReboundsAsInAnalyticBox) {
   EXPECT_LT(norm(va - vm), 1e-6 * norm(va) + 1e-9);
 }
 
+// A mesh wall's contacts use per-candidate triangle lists built with the
+// neighbour list; a state saved and loaded mid-run rebuilds them, and the
+// loaded run continues to the last bit as the one never stopped.
+TEST(MeshWall, SavedAndLoadedStateContinuesBitForBit) {
+  PairInput pi;
+  pi.restitution = 0.5;
+  pi.friction = 0.4;
+  auto make = [&] {
+    Simulation sim = sim_with_floor(true, 12, pi, 2e-6);
+    sim.set_skin(0.0008);
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j)
+        sim.add_particle(0, 0.002, {-0.02 + 0.0071 * i, -0.02 + 0.0069 * j, 0.0019999 + 1e-8 * (i + j)},
+                         {0.05 * (i - 2.5), 0.03 * (j - 2.5), 0.0});  // sliding across triangles
+    sim.compute_forces();
+    return sim;
+  };
+  Simulation a = make();
+  for (int k = 0; k < 3000; ++k) a.step();
+  BinaryWriter w;
+  a.save_state(w);
+  Simulation b = make();
+  BinaryReader r(w.bytes().data(), w.bytes().size());
+  b.load_state(r);
+  for (int k = 0; k < 3000; ++k) {
+    a.step();
+    b.step();
+  }
+  ASSERT_EQ(a.particles().size(), b.particles().size());
+  for (std::size_t i = 0; i < a.particles().size(); ++i) {
+    EXPECT_EQ(a.particles().x[i].x, b.particles().x[i].x) << i;
+    EXPECT_EQ(a.particles().x[i].z, b.particles().x[i].z) << i;
+    EXPECT_EQ(a.particles().v[i].y, b.particles().v[i].y) << i;
+  }
+  EXPECT_GT(a.stats().wall_contacts, 20u);  // the spheres rest on the mesh
+}
+
 }  // namespace
 }  // namespace demix

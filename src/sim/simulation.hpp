@@ -117,6 +117,7 @@ class Simulation {
   void particle_forces(double history_dt);           // pair_forces.cpp
   void wall_forces(double history_dt);               // wall_forces.cpp
   void build_wall_candidates();                      // wall_forces.cpp
+  void collect_mesh_triangles(std::size_t w, double margin);  // wall_forces.cpp
   void mesh_wall_forces(std::size_t w, double history_dt, std::size_t& contacts, double& max_ratio);
   bool walls_moved_too_far() const;                  // wall_forces.cpp
 
@@ -140,6 +141,8 @@ class Simulation {
   std::vector<double> chunk_max_ratio_;
   std::vector<std::vector<std::int32_t>> wall_candidates_;  // [primitive]: particles near it
   std::vector<char> candidates_valid_;                       // [wall]: lists valid
+  // Mesh walls: per candidate (CSR over the wall's list), the triangles it can reach.
+  std::vector<std::vector<std::int32_t>> mesh_tri_start_, mesh_tris_;  // [wall]
   std::vector<Pose> candidate_pose_;                         // [wall]: pose when the lists were built
   std::vector<double> candidate_reach_;                      // [wall]: particles' reach from its reference point
   int threads_ = 1;

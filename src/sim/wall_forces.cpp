@@ -43,9 +43,17 @@ void Simulation::build_wall_candidates() {
     candidate_reach_[w] = reach;
     const std::size_t base = wall_prim_offset_[w];
     if (wall.mesh) {
+      // One query per particle gives both the list and its triangles.
       auto& list = wall_candidates_[base];
+      if (mesh_tri_start_.size() < walls_.size()) mesh_tri_start_.resize(walls_.size());
+      if (mesh_tris_.size() < walls_.size()) mesh_tris_.resize(walls_.size());
+      mesh_tri_start_[w].assign(1, 0);
+      mesh_tris_[w].clear();
       for (std::size_t i = 0; i < p.size(); ++i)
-        if (wall.mesh->near(wall.to_local(p.x[i]), p.radius[i] + skin)) list.push_back(static_cast<std::int32_t>(i));
+        if (wall.mesh->near_triangles(wall.to_local(p.x[i]), p.radius[i] + skin, mesh_tris_[w]) > 0) {
+          list.push_back(static_cast<std::int32_t>(i));
+          mesh_tri_start_[w].push_back(static_cast<std::int32_t>(mesh_tris_[w].size()));
+        }
       continue;
     }
     for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
@@ -63,6 +71,28 @@ void Simulation::build_wall_candidates() {
   }
   candidates_valid_.assign(walls_.size(), 0);
   for (std::size_t w = 0; w < walls_.size(); ++w) candidates_valid_[w] = walls_[w].active;
+}
+
+// Per candidate of a mesh wall, the triangles within its radius plus `margin`.
+// A build (above) collects them with margin = skin: by the candidate list's
+// own rule (particle and wall each move less than half a skin) no other
+// triangle can reach the particle before the next rebuild, so the step loop
+// tests only these (ascending, so contacts come out in the same order as from
+// a full query). After a checkpoint load they are collected again from the
+// current positions with margin = 2 skin, a superset of the build's.
+void Simulation::collect_mesh_triangles(std::size_t w, double margin) {
+  const Particles& p = particles_;
+  const Wall& wall = walls_[w];
+  if (mesh_tri_start_.size() < walls_.size()) mesh_tri_start_.resize(walls_.size());
+  if (mesh_tris_.size() < walls_.size()) mesh_tris_.resize(walls_.size());
+  auto& start = mesh_tri_start_[w];
+  auto& tris = mesh_tris_[w];
+  start.assign(1, 0);
+  tris.clear();
+  for (std::int32_t i : wall_candidates_[wall_prim_offset_[w]]) {
+    wall.mesh->near_triangles(wall.to_local(p.x[i]), p.radius[i] + margin, tris);
+    start.push_back(static_cast<std::int32_t>(tris.size()));
+  }
 }
 
 bool Simulation::walls_moved_too_far() const {
@@ -162,7 +192,11 @@ void Simulation::mesh_wall_forces(std::size_t w, double history_dt, std::size_t&
   for (std::size_t q = 0; q < count; ++q) {
     const std::size_t i = use_list ? static_cast<std::size_t>(list[q]) : q;
     const double ri = p.radius[i];
-    const int n = mesh.contacts(view.local(p.x[i]), ri, found, K);
+    const int n = use_list ? mesh.contacts_among(view.local(p.x[i]), ri, mesh_tris_[w].data() + mesh_tri_start_[w][q],
+                                                 static_cast<std::size_t>(mesh_tri_start_[w][q + 1] -
+                                                                          mesh_tri_start_[w][q]),
+                                                 found, K)
+                           : mesh.contacts(view.local(p.x[i]), ri, found, K);
     // Match new contacts to slots: a slot in use whose normal is within
     // about 37 degrees of the new one carries on; otherwise a free slot.
     int slot_of[K];

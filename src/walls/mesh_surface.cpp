@@ -169,12 +169,23 @@ bool MeshSurface::near(const Vec3& x, double r) const {
   return hit;
 }
 
+std::size_t MeshSurface::near_triangles(const Vec3& x, double r, std::vector<std::int32_t>& out) const {
+  const std::size_t before = out.size();
+  const auto& v = mesh_.vertices;
+  for_triangles_near(x, r, [&](std::int32_t t) {
+    const auto& tri = mesh_.triangles[t];
+    if (norm2(x - closest_on_triangle(x, v[tri[0]], v[tri[1]], v[tri[2]]).point) < r * r) out.push_back(t);
+  });
+  return out.size() - before;
+}
+
+struct MeshSurface::Candidate {
+  Closest c;
+  std::int32_t tri;
+  double dist2;
+};
+
 int MeshSurface::contacts(const Vec3& x, double r, MeshContact* out, int max_out) const {
-  struct Candidate {
-    Closest c;
-    std::int32_t tri;
-    double dist2;
-  };
   thread_local std::vector<Candidate> cand;
   cand.clear();
   const auto& v = mesh_.vertices;
@@ -184,6 +195,28 @@ int MeshSurface::contacts(const Vec3& x, double r, MeshContact* out, int max_out
     const double d2 = norm2(x - c.point);
     if (d2 < r * r && d2 > 0) cand.push_back({c, t, d2});
   });
+  return resolve(x, r, cand, out, max_out);
+}
+
+int MeshSurface::contacts_among(const Vec3& x, double r, const std::int32_t* tris, std::size_t count,
+                                MeshContact* out, int max_out) const {
+  thread_local std::vector<Candidate> cand;
+  cand.clear();
+  const auto& v = mesh_.vertices;
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::int32_t t = tris[k];
+    const auto& tri = mesh_.triangles[t];
+    const Closest c = closest_on_triangle(x, v[tri[0]], v[tri[1]], v[tri[2]]);
+    const double d2 = norm2(x - c.point);
+    if (d2 < r * r && d2 > 0) cand.push_back({c, t, d2});
+  }
+  return resolve(x, r, cand, out, max_out);
+}
+
+// Resolution by features (see the header): faces first, then edges no face
+// shadows, then vertices no face or edge shadows.
+int MeshSurface::resolve(const Vec3& x, double r, const std::vector<Candidate>& cand, MeshContact* out,
+                         int max_out) const {
   if (cand.empty()) return 0;
   auto has_face = [&](std::int32_t t) {
     for (const auto& q : cand)

@@ -48,11 +48,20 @@ class MeshSurface {
   // Resolved contacts of a sphere (centre x, radius r, in the mesh frame);
   // returns how many were written to out (at most max_out).
   int contacts(const Vec3& x, double r, MeshContact* out, int max_out) const;
+  // The same, testing only the triangles `tris` (ascending), as collected by
+  // near_triangles for a reach at least r: the step loop's fast path, which
+  // skips the bins.
+  int contacts_among(const Vec3& x, double r, const std::int32_t* tris, std::size_t count, MeshContact* out,
+                     int max_out) const;
   // True when some triangle lies within r of x (for candidate lists).
   bool near(const Vec3& x, double r) const;
+  // Appends the triangles within r of x, in ascending order; returns how many.
+  std::size_t near_triangles(const Vec3& x, double r, std::vector<std::int32_t>& out) const;
 
  private:
   void prepare();
+  struct Candidate;
+  int resolve(const Vec3& x, double r, const std::vector<Candidate>& cand, MeshContact* out, int max_out) const;
   template <class F>
   void for_triangles_near(const Vec3& x, double r, F&& f) const;
 
