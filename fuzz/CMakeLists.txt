@@ -31,7 +31,7 @@ set(DEMIX_FUZZ_LINK_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-reco
 add_library(demix_core_fuzz STATIC EXCLUDE_FROM_ALL ${DEMIX_SOURCES})
 target_include_directories(demix_core_fuzz PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(demix_core_fuzz PUBLIC ${DEMIX_FUZZ_COMPILE_FLAGS} PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(demix_core_fuzz PUBLIC fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(demix_core_fuzz PUBLIC fmt::fmt nlohmann_json::nlohmann_json Eigen3::Eigen)
 # The definitions demix_core sets for itself (e.g. DEMIX_VERSION), so that the
 # second copy of the sources compiles the same way.
 get_target_property(DEMIX_CORE_DEFINITIONS demix_core COMPILE_DEFINITIONS)
@@ -50,10 +50,10 @@ else()
   target_link_libraries(demix_core_fuzz PUBLIC PkgConfig::TOMLPP)
 endif()
 
-foreach(target scenario_fuzz csv_fuzz)
+foreach(target scenario_fuzz csv_fuzz stl_fuzz)
   add_executable(${target} EXCLUDE_FROM_ALL ${CMAKE_CURRENT_LIST_DIR}/${target}.cpp)
   target_link_libraries(${target} PRIVATE demix_core_fuzz)
   target_link_options(${target} PRIVATE ${DEMIX_FUZZ_LINK_FLAGS})
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 endforeach()
-add_custom_target(fuzz DEPENDS scenario_fuzz csv_fuzz)
+add_custom_target(fuzz DEPENDS scenario_fuzz csv_fuzz stl_fuzz)

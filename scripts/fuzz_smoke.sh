@@ -20,7 +20,7 @@ bash scripts/install_deps.sh
 
 cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang++ \
   -DDEMIX_FUZZ=ON -DBUILD_TESTING=OFF > /dev/null
-cmake --build "$BUILD" -j "$JOBS" --target scenario_fuzz csv_fuzz
+cmake --build "$BUILD" -j "$JOBS" --target scenario_fuzz csv_fuzz stl_fuzz
 
 artifacts="$BUILD/fuzz/artifacts"
 mkdir -p "$artifacts"
@@ -46,8 +46,8 @@ run() {  # run NAME COMMAND...: log to $BUILD/fuzz/NAME.log, record a failure
     failed+=("$name")
   fi
 }
-for target in scenario_fuzz csv_fuzz; do
-  dict="fuzz/${target%_fuzz}.dict"   # fuzz/scenario.dict, fuzz/csv.dict
+for target in scenario_fuzz csv_fuzz stl_fuzz; do
+  dict="fuzz/${target%_fuzz}.dict"   # fuzz/scenario.dict, fuzz/csv.dict, fuzz/stl.dict
   work="$BUILD/fuzz/work/$target"
   mkdir -p "$work"
   # 1. every seed once
