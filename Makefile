@@ -23,7 +23,7 @@ validate: build
 
 # A real example: Brazil-nut segregation in a vibrated cylinder (about two minutes).
 demo: build
-	@$(BUILD)/demix run examples/vibrated_bed/vibrated_bed.toml --out $(DEMO_OUT)
+	@$(BUILD)/demix run examples/study004_vibrated_bed/quick.toml --out $(DEMO_OUT)
 	@$(PY) scripts/plot_heights.py $(DEMO_OUT)/timeseries.csv $(DEMO_OUT)/heights.png
 	@$(BUILD)/demix plot $(DEMO_OUT)
 	@echo ""

@@ -21,10 +21,14 @@ add_test(NAME measure_cli
                  ${CMAKE_CURRENT_BINARY_DIR}/measure_cli_out)
 
 # Validation runs: minutes each, label `validation` (make validate).
-add_test(NAME validation_vibrated_bed
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/vibrated_bed_check.py $<TARGET_FILE:demix>
-                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validation_vibrated_bed)
-set_tests_properties(validation_vibrated_bed PROPERTIES LABELS validation TIMEOUT 1200)
+add_test(NAME validation_study004
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/study004_check.py $<TARGET_FILE:demix>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validation_study004)
+set_tests_properties(validation_study004 PROPERTIES LABELS validation TIMEOUT 1200)
+add_test(NAME validation_study002
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/study002_check.py $<TARGET_FILE:demix>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validation_study002)
+set_tests_properties(validation_study002 PROPERTIES LABELS validation TIMEOUT 1200)
 
 # Checkpoints and restarts, end to end (kills, corrupt checkpoints, full disk).
 add_test(NAME restart

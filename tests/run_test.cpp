@@ -132,12 +132,23 @@ TEST_F(ScenarioRun, CheckAcceptsTheBenchmarkScenario) {
 }
 
 TEST_F(ScenarioRun, CheckAcceptsTheVibratedBedExample) {
-  const fs::path scenario = fs::path(kSource) / "examples" / "vibrated_bed" / "vibrated_bed.toml";
+  const fs::path scenario = fs::path(kSource) / "examples" / "study004_vibrated_bed" / "quick.toml";
   ASSERT_TRUE(fs::exists(scenario)) << scenario;
   std::string out;
   EXPECT_EQ(demix("check " + quote(scenario.string()), dir_ / "log", &out), 0) << out;
   EXPECT_NE(out.find("valid"), std::string::npos) << out;
   EXPECT_NE(out.find("stages: fill settle vibrate"), std::string::npos) << out;
+}
+
+TEST_F(ScenarioRun, CheckAcceptsEveryExample) {
+  int checked = 0;
+  for (const auto& e : fs::recursive_directory_iterator(fs::path(kSource) / "examples")) {
+    if (e.path().extension() != ".toml") continue;
+    std::string out;
+    EXPECT_EQ(demix("check " + quote(e.path().string()), dir_ / "log", &out), 0) << e.path() << "\n" << out;
+    ++checked;
+  }
+  EXPECT_GE(checked, 7);
 }
 
 TEST_F(ScenarioRun, BadFileExitsTwoAndSaysFileAndLine) {

@@ -18,6 +18,7 @@ namespace {
 nlohmann::json fit_json(const KineticsFit& f) {
   nlohmann::json j = {{"samples", f.points}, {"ok", f.ok}};
   if (!f.message.empty()) j["message"] = f.message;
+  if (!f.ok) return j;  // no numbers that look like results
   j["D_F"] = f.d_final;
   j["D_I"] = f.d_initial;
   j["k_per_s"] = f.rate;
