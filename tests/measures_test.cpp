@@ -194,6 +194,30 @@ TEST(LocalGrid, LevelsBandsAndEmptyCells) {
   EXPECT_NEAR(slab_fraction(s, g), 13.0 / 25.0, 1e-12);
 }
 
+// Cells a wall cuts hold few particles for their volume: with a solid-fraction
+// rule they are left out as nearly empty.
+TEST(LocalGrid, SolidFractionRuleLeavesOutSparseCells) {
+  LocalGridSpec g;
+  g.width = 0.02;
+  g.height = 0.01;
+  g.cell = 0.01;
+  g.thickness = 0.01;
+  g.min_particles = 1;
+  Snapshot s;
+  // Cell 0: 40 spheres of 1 mm radius, solid fraction 40 x 4.19e-9 / 1e-6 = 0.168.
+  for (int k = 0; k < 40; ++k) add(s, k % 2, {0.001 + 0.0002 * k, 0, 0.005}, 1.0, 0.001);
+  // Cell 1: 10 of them, solid fraction 0.042.
+  for (int k = 0; k < 10; ++k) add(s, k % 2, {0.011 + 0.0008 * k, 0, 0.005}, 1.0, 0.001);
+  EXPECT_EQ(local_grid(s, g, 0.5).occupied[0] + local_grid(s, g, 0.5).occupied[1] +
+                local_grid(s, g, 0.5).occupied[2],
+            2);
+  g.min_solid_fraction = 0.1;
+  const LocalGridResult r = local_grid(s, g, 0.5);
+  EXPECT_EQ(r.cells[0].level, 2);
+  EXPECT_EQ(r.cells[1].level, -1);
+  EXPECT_NEAR(r.cells[0].volume, 40 * 4.0 / 3.0 * std::numbers::pi * 1e-9, 1e-18);
+}
+
 TEST(LocalGrid, ThresholdsAreInclusiveAsDocumented) {
   const std::array<double, 4> t{0.5, 0.9, 1.1, 1.5};
   EXPECT_EQ(classify_level(0.49, t), 0);

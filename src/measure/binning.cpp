@@ -100,11 +100,14 @@ LocalGridResult local_grid(const Snapshot& s, const LocalGridSpec& g, double x0)
     if (!slab_cell(g, s.x[i], nu, nv, iu, iv)) continue;
     LocalCell& c = r.cells[static_cast<std::size_t>(iv) * nu + iu];
     c.mass += s.mass[i];
+    c.volume += 4.0 / 3.0 * std::numbers::pi * std::pow(s.radius[i], 3);
     c.count += 1;
     if (s.species[i] == g.species) c.mass_species += s.mass[i];
   }
+  const double cell_volume = g.cell * g.cell * g.thickness;
   for (LocalCell& c : r.cells) {
-    if (c.count < g.min_particles || c.mass <= 0 || x0 <= 0) {
+    const bool sparse = g.min_solid_fraction > 0 && cell_volume > 0 && c.volume < g.min_solid_fraction * cell_volume;
+    if (c.count < g.min_particles || sparse || c.mass <= 0 || x0 <= 0) {
       if (c.count > 0) ++r.empty[c.band];
       continue;
     }

@@ -33,7 +33,11 @@ std::vector<Bin> bin_composition(const Snapshot& s, const BinGrid& g, int specie
 // about the plane. Per cell, r = (mass fraction of the species) / x0, with x0
 // its initial fraction; five levels by four thresholds t1 < t2 < t3 < t4:
 //   r < t1: "--";  t1 <= r < t2: "-";  t2 <= r <= t3: "0";  t3 < r <= t4: "+";  r > t4: "++".
-// Cells holding fewer than `min_particles` are "empty" and not classed.
+// Cells holding fewer than `min_particles`, or (with a thickness) whose
+// solid fraction, particle volume / (cell^2 thickness), is below
+// `min_solid_fraction`, are "nearly empty" and not classed: the second rule
+// leaves out cells that a wall cuts (they are partly outside the device, and
+// lean towards the small species by geometry).
 // Bands across the slab by the distance |u - width/2| of the cell centre
 // from the centre line: centre below centre_half, middle below middle_half,
 // edge beyond.
@@ -44,6 +48,7 @@ struct LocalGridSpec {
   std::array<double, 4> thresholds{0.5, 0.9, 1.1, 1.5};
   double centre_half = 0, middle_half = 0;  // m; 0 = width/6 and width/3
   int min_particles = 3;
+  double min_solid_fraction = 0;  // 0: no solid-fraction rule
 };
 
 inline constexpr const char* kLevelNames[5] = {"--", "-", "0", "+", "++"};
@@ -51,7 +56,7 @@ inline constexpr const char* kBandNames[3] = {"centre", "middle", "edge"};
 
 struct LocalCell {
   int iu = 0, iv = 0;
-  double mass = 0, mass_species = 0;
+  double mass = 0, mass_species = 0, volume = 0;
   int count = 0;
   double ratio = 0;
   int level = -1;  // 0..4 as kLevelNames, -1 = empty

@@ -116,6 +116,10 @@ ProbeSpec probe(const TomlReader& t, const Scenario& s) {
         t.fail("middle_half_width", "needs 0 < centre_half_width < middle_half_width");
       g.min_particles = static_cast<int>(t.integer("min_particles", 3));
       if (g.min_particles < 1) t.fail("min_particles", "must be 1 or more");
+      g.min_solid_fraction = t.number("min_solid_fraction", 0);
+      t.in_range("min_solid_fraction", g.min_solid_fraction, 0, false, 1, true);
+      if (g.min_solid_fraction > 0 && g.thickness <= 0)
+        t.fail("min_solid_fraction", "needs the slab's 'thickness' (> 0) to know the cell volume");
       p.reference_fraction = t.number("reference_fraction", -1);
       if (t.has("reference_fraction")) t.in_range("reference_fraction", p.reference_fraction, 0, true, 1, false);
       break;
