@@ -98,7 +98,7 @@ std::vector<T> values(const std::map<std::string, Array>& a, const std::string& 
   if (it->second.type != type) bad(path, fmt::format("array '{}' is {}, expected {}", name, it->second.type, type));
   if (it->second.bytes.size() % sizeof(T)) bad(path, fmt::format("array '{}' has a partial value", name));
   std::vector<T> v(it->second.bytes.size() / sizeof(T));
-  std::memcpy(v.data(), it->second.bytes.data(), it->second.bytes.size());
+  if (!v.empty()) std::memcpy(v.data(), it->second.bytes.data(), it->second.bytes.size());  // empty: data() may be null
   return v;
 }
 
