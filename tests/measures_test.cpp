@@ -208,9 +208,8 @@ TEST(LocalGrid, SolidFractionRuleLeavesOutSparseCells) {
   for (int k = 0; k < 40; ++k) add(s, k % 2, {0.001 + 0.0002 * k, 0, 0.005}, 1.0, 0.001);
   // Cell 1: 10 of them, solid fraction 0.042.
   for (int k = 0; k < 10; ++k) add(s, k % 2, {0.011 + 0.0008 * k, 0, 0.005}, 1.0, 0.001);
-  EXPECT_EQ(local_grid(s, g, 0.5).occupied[0] + local_grid(s, g, 0.5).occupied[1] +
-                local_grid(s, g, 0.5).occupied[2],
-            2);
+  const LocalGridResult all = local_grid(s, g, 0.5);
+  EXPECT_EQ(all.occupied[0] + all.occupied[1] + all.occupied[2], 2);
   g.min_solid_fraction = 0.1;
   const LocalGridResult r = local_grid(s, g, 0.5);
   EXPECT_EQ(r.cells[0].level, 2);

@@ -54,18 +54,16 @@ TEST(ContactCensus, FindsEveryContactWithItsHertzForce) {
   sim.add_particle(0, r, {0, 0, r - d_wall});
   sim.add_particle(0, r, {2 * r - d_pair, 0, r - d_wall});
   sim.compute_forces();
-  const Vec3 f0 = sim.particles().force[0];
   std::vector<ContactRecord> c;
   sim.contact_census(c);
   ASSERT_EQ(c.size(), 3u);
-  const double e_star = glass.youngs_modulus / (2 * (1 - 0.25 * 0.25));
-  const double e_star_wall = e_star;  // same material
+  const double e_star = glass.youngs_modulus / (2 * (1 - 0.25 * 0.25));  // same material for the wall
   int pairs = 0, walls = 0;
   for (const ContactRecord& k : c) {
     if (k.with_wall()) {
       ++walls;
       EXPECT_EQ(k.wall(), 0);
-      EXPECT_NEAR(k.normal_force, 4.0 / 3 * e_star_wall * std::sqrt(r) * std::pow(d_wall, 1.5), 1e-9);
+      EXPECT_NEAR(k.normal_force, 4.0 / 3 * e_star * std::sqrt(r) * std::pow(d_wall, 1.5), 1e-9);
       EXPECT_NEAR(k.normal.z, 1.0, 1e-12);
       EXPECT_NEAR(k.point.z, 0.0, 1e-12);
     } else {
@@ -77,8 +75,39 @@ TEST(ContactCensus, FindsEveryContactWithItsHertzForce) {
   }
   EXPECT_EQ(pairs, 1);
   EXPECT_EQ(walls, 2);
-  sim.compute_forces();
-  EXPECT_EQ(sim.particles().force[0].x, f0.x);  // the census left the history alone
+}
+
+// Measuring changes nothing: a run that takes a census after every step
+// (sliding contacts with tangential history, pair and wall) ends bit for bit
+// where a run without one does.
+TEST(ContactCensus, LeavesTheRunUnchanged) {
+  const Species glass{"glass", 2500, 1e7, 0.25};
+  PairInput pair;
+  pair.friction = 0.5;
+  auto run = [&](bool census) {
+    Simulation sim = testing::make_sim(glass, glass, pair, 1e-6, {0, 0, -9.81});
+    Wall floor;
+    floor.species = 1;
+    floor.primitives.push_back(make_plane({0, 0, 0}, {0, 0, 1}));
+    sim.add_wall(floor);
+    sim.add_particle(0, 0.002, {0, 0, 0.00199}, {0.2, 0, 0});
+    sim.add_particle(0, 0.002, {0.00398, 0, 0.00199}, {-0.1, 0.05, 0});
+    sim.compute_forces();
+    std::vector<ContactRecord> c;
+    for (int k = 0; k < 2000; ++k) {
+      sim.step();
+      if (census) sim.contact_census(c);
+    }
+    return std::pair{sim.particles().x, sim.particles().omega};
+  };
+  const auto [xa, wa] = run(false);
+  const auto [xb, wb] = run(true);
+  for (std::size_t i = 0; i < xa.size(); ++i) {
+    EXPECT_EQ(xa[i].x, xb[i].x);
+    EXPECT_EQ(xa[i].z, xb[i].z);
+    EXPECT_EQ(wa[i].y, wb[i].y);
+  }
+  EXPECT_NE(wa[0].y, 0.0);  // the spheres did roll: there was tangential history to keep
 }
 
 ProbeSpec spec(Measure m, const std::string& name) {

@@ -1,8 +1,6 @@
 #pragma once
 // The probe factories of each family of measures (probe.cpp dispatches).
-#include <map>
 #include <memory>
-#include <tuple>
 
 #include "measure/probe.hpp"
 

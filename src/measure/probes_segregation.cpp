@@ -3,6 +3,8 @@
 // indices with their kinetics, and position densities.
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <tuple>
 
 #include <fmt/format.h>
 

@@ -64,6 +64,14 @@ void axis_keys(const TomlReader& t, ProbeSpec& p) {
   p.axis = direction(t, "axis", {0, 0, 1});
 }
 
+// Bins about an axis: the axis, the bin width (under `bin_key`) and r_max.
+void radial_bins(const TomlReader& t, ProbeSpec& p, const std::string& bin_key) {
+  axis_keys(t, p);
+  p.bin = positive(t, bin_key, 0.002);
+  p.r_max = t.number("r_max", 0);
+  t.non_negative("r_max", p.r_max);
+}
+
 }  // namespace
 
 ProbeSpec probe(const TomlReader& t, const Scenario& s) {
@@ -158,10 +166,7 @@ ProbeSpec probe(const TomlReader& t, const Scenario& s) {
     }
     case Measure::Distribution:
       p.species = species_list(t, m, 0, "the species whose positions are binned");
-      axis_keys(t, p);
-      p.bin = positive(t, "bin", 0.002);
-      p.r_max = t.number("r_max", 0);
-      t.non_negative("r_max", p.r_max);
+      radial_bins(t, p, "bin");
       p.cell = positive(t, "cell", 0.005);
       break;
     case Measure::Contacts:
@@ -186,10 +191,7 @@ ProbeSpec probe(const TomlReader& t, const Scenario& s) {
     }
     case Measure::Annuli:
       p.species = species_list(t, m, 0, "the species whose volume is counted");
-      axis_keys(t, p);
-      p.bin = positive(t, "thickness", 0.002);
-      p.r_max = t.number("r_max", 0);
-      t.non_negative("r_max", p.r_max);
+      radial_bins(t, p, "thickness");
       break;
     case Measure::RadialArea: {
       p.species = species_list(t, m, 1, "the species that forms the core (the heavy or small one)");

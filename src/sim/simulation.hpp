@@ -117,7 +117,7 @@ class Simulation {
   void particle_forces(double history_dt);           // pair_forces.cpp
   void wall_forces(double history_dt);               // wall_forces.cpp
   void build_wall_candidates();                      // wall_forces.cpp
-  void collect_mesh_triangles(std::size_t w, double margin);  // wall_forces.cpp
+  void collect_mesh_triangles(std::size_t w, double margin, bool make_list);  // wall_forces.cpp
   void mesh_wall_forces(std::size_t w, double history_dt, std::size_t& contacts, double& max_ratio);
   bool walls_moved_too_far() const;                  // wall_forces.cpp
 

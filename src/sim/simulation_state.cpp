@@ -109,7 +109,7 @@ void Simulation::load_state(BinaryReader& r) {
   r.get(builds_since_sort_);
   for (std::size_t w = 0; w < walls_.size(); ++w)
     if (walls_[w].mesh && w < candidates_valid_.size() && candidates_valid_[w])
-      collect_mesh_triangles(w, 2 * nlist_.skin());
+      collect_mesh_triangles(w, 2 * nlist_.skin(), false);
 }
 
 }  // namespace demix

@@ -43,17 +43,7 @@ void Simulation::build_wall_candidates() {
     candidate_reach_[w] = reach;
     const std::size_t base = wall_prim_offset_[w];
     if (wall.mesh) {
-      // One query per particle gives both the list and its triangles.
-      auto& list = wall_candidates_[base];
-      if (mesh_tri_start_.size() < walls_.size()) mesh_tri_start_.resize(walls_.size());
-      if (mesh_tris_.size() < walls_.size()) mesh_tris_.resize(walls_.size());
-      mesh_tri_start_[w].assign(1, 0);
-      mesh_tris_[w].clear();
-      for (std::size_t i = 0; i < p.size(); ++i)
-        if (wall.mesh->near_triangles(wall.to_local(p.x[i]), p.radius[i] + skin, mesh_tris_[w]) > 0) {
-          list.push_back(static_cast<std::int32_t>(i));
-          mesh_tri_start_[w].push_back(static_cast<std::int32_t>(mesh_tris_[w].size()));
-        }
+      collect_mesh_triangles(w, skin, true);
       continue;
     }
     for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
@@ -74,25 +64,35 @@ void Simulation::build_wall_candidates() {
 }
 
 // Per candidate of a mesh wall, the triangles within its radius plus `margin`.
-// A build (above) collects them with margin = skin: by the candidate list's
-// own rule (particle and wall each move less than half a skin) no other
-// triangle can reach the particle before the next rebuild, so the step loop
-// tests only these (ascending, so contacts come out in the same order as from
-// a full query). After a checkpoint load they are collected again from the
+// A build (above) makes the candidate list itself from all particles, with
+// margin = skin: by the candidate list's own rule (particle and wall each
+// move less than half a skin) no other triangle can reach the particle before
+// the next rebuild, so the step loop tests only these (ascending, so contacts
+// come out in the same order as from a full query). After a checkpoint load
+// the saved list is kept and its triangles are collected again from the
 // current positions with margin = 2 skin, a superset of the build's.
-void Simulation::collect_mesh_triangles(std::size_t w, double margin) {
+void Simulation::collect_mesh_triangles(std::size_t w, double margin, bool make_list) {
   const Particles& p = particles_;
   const Wall& wall = walls_[w];
   if (mesh_tri_start_.size() < walls_.size()) mesh_tri_start_.resize(walls_.size());
   if (mesh_tris_.size() < walls_.size()) mesh_tris_.resize(walls_.size());
+  auto& list = wall_candidates_[wall_prim_offset_[w]];
   auto& start = mesh_tri_start_[w];
   auto& tris = mesh_tris_[w];
   start.assign(1, 0);
   tris.clear();
-  for (std::int32_t i : wall_candidates_[wall_prim_offset_[w]]) {
-    wall.mesh->near_triangles(wall.to_local(p.x[i]), p.radius[i] + margin, tris);
-    start.push_back(static_cast<std::int32_t>(tris.size()));
+  auto add = [&](std::size_t i) {
+    const std::size_t found = wall.mesh->near_triangles(wall.to_local(p.x[i]), p.radius[i] + margin, tris);
+    if (found > 0 || !make_list) start.push_back(static_cast<std::int32_t>(tris.size()));
+    return found > 0;
+  };
+  if (!make_list) {
+    for (std::int32_t i : list) add(static_cast<std::size_t>(i));
+    return;
   }
+  list.clear();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (add(i)) list.push_back(static_cast<std::int32_t>(i));
 }
 
 bool Simulation::walls_moved_too_far() const {

@@ -16,21 +16,16 @@ revolution, with margins a broken engine would miss:
     observed 0.24 -> 0.335);
   - the run ends ok with no particle lost.
 
-One thread per run: `make validate` runs the studies side by side.
-
 usage: study002_check.py <demix> <repo root> <scratch dir>"""
 import csv
-import json
 import os
-import subprocess
-import sys
+
+from checks import entry, report, run_demix
 
 
 def main(demix, root, out):
     scenario = os.path.join(root, "examples", "study002_drum", "quick.toml")
-    subprocess.run([demix, "run", scenario, "--out", out, "--quiet", "--threads", "1"], check=True)
-    with open(os.path.join(out, "summary.json")) as f:
-        summary = json.load(f)
+    summary = run_demix(demix, scenario, out)
     with open(os.path.join(out, "probes", "radial.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
     t = [float(r["time_s"]) for r in rows]
@@ -50,16 +45,8 @@ def main(demix, root, out):
         (summary["status"] == "ok", f"run status {summary['status']}"),
         (summary.get("lost_particles", 0) == 0, f"lost particles: {summary.get('lost_particles')}"),
     ]
-    failed = 0
-    for ok, msg in checks:
-        print(("ok   " if ok else "FAIL ") + msg)
-        failed += not ok
-    print(f"study002: {len(checks) - failed} passed, {failed} failed")
-    return 1 if failed else 0
+    return report("study002", checks)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4:
-        print(__doc__)
-        sys.exit(2)
-    sys.exit(main(*sys.argv[1:4]))
+    entry(main, __doc__)

@@ -15,14 +15,12 @@ miss:
     (observed 0.31: 0.66 against 0.35);
   - both runs end ok with no particle lost.
 
-One thread per run: `make validate` runs the studies side by side.
-
 usage: study004_check.py <demix> <repo root> <scratch dir>"""
 import csv
 import json
 import os
-import subprocess
-import sys
+
+from checks import entry, report, run_demix
 
 
 def run(demix, scenario_text, out):
@@ -30,9 +28,7 @@ def run(demix, scenario_text, out):
     path = os.path.join(out, "scenario.toml")
     with open(path, "w") as f:
         f.write(scenario_text)
-    subprocess.run([demix, "run", path, "--out", out, "--quiet", "--threads", "1"], check=True)
-    with open(os.path.join(out, "summary.json")) as f:
-        summary = json.load(f)
+    summary = run_demix(demix, path, out)
     with open(os.path.join(out, "probes", "segregation.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
     t = [float(r["time_s"]) for r in rows]
@@ -64,16 +60,8 @@ def main(demix, root, scratch):
     for name, s in (("Gamma 3", s3), ("Gamma 1", s1)):
         checks.append((s["status"] == "ok", f"{name}: run status {s['status']}"))
         checks.append((s.get("lost_particles", 0) == 0, f"{name}: lost particles {s.get('lost_particles')}"))
-    failed = 0
-    for ok, msg in checks:
-        print(("ok   " if ok else "FAIL ") + msg)
-        failed += not ok
-    print(f"study004: {len(checks) - failed} passed, {failed} failed")
-    return 1 if failed else 0
+    return report("study004", checks)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4:
-        print(__doc__)
-        sys.exit(2)
-    sys.exit(main(*sys.argv[1:4]))
+    entry(main, __doc__)
