@@ -10,6 +10,24 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
+# Floating point: every operation rounds on its own (no fused multiply-add), so
+# the SIMD and the scalar contact kernels give the same bits, and so do builds
+# with and without AVX2 (core/lanes.hpp).
+add_compile_options(-ffp-contract=off)
+# AVX2 lanes (4 doubles) for the batched contact law when the build machine
+# runs AVX2; otherwise the same code runs on SSE2's 2 lanes, with the same
+# results. DEMIX_AVX2=OFF forces the portable build.
+option(DEMIX_AVX2 "use AVX2 if the build machine supports it" ON)
+if(DEMIX_AVX2)
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS -mavx2)
+  check_cxx_source_runs("int main() { return __builtin_cpu_supports(\"avx2\") ? 0 : 1; }" DEMIX_HAS_AVX2)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(DEMIX_HAS_AVX2)
+    add_compile_options(-mavx2)
+  endif()
+endif()
+
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)

@@ -14,10 +14,14 @@
 // receives the same additions in the same order as in the one-thread sweep:
 // forces are the same to the last bit for any number of threads, without
 // atomics.
+//
+// Within a range, the touching pairs are staged in a PairBatch in sweep order
+// and their contact law evaluated on SIMD lanes (pair_batch.hpp); the results
+// are then added in that same order.
 #include <algorithm>
 
 #include "core/parallel.hpp"
-#include "sim/pair_kernel.hpp"
+#include "sim/pair_batch.hpp"
 #include "sim/simulation.hpp"
 
 namespace demix {
@@ -41,6 +45,7 @@ void Simulation::particle_forces(double history_dt) {
     bound[t] = std::max(bound[t], bound[t - 1]);
   }
   parked_.resize(ranges);
+
   std::vector<std::size_t> contacts(ranges, 0);
   std::vector<double> max_ratio(ranges, 0.0);
 
@@ -50,24 +55,57 @@ void Simulation::particle_forces(double history_dt) {
     const std::size_t lo = bound[t], hi = bound[t + 1];
     std::size_t count = 0;
     double ratio_max = 0;
-    for (std::size_t i = hi; i-- > lo;) {
-      for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
-        const std::size_t j = static_cast<std::size_t>(col[k]);
-        ContactResult c;
-        double ratio;
-        if (!pair_contact(p, materials_, i, j, hist[k], touching[k], history_dt, c, ratio)) continue;
-        p.force[i] += c.force;
-        p.torque[i] += c.torque_i;
+    PairBatch batch(p, materials_, hist.data(), history_dt);
+    auto apply = [&](std::size_t staged) {
+      batch.set_size(staged);
+      batch.evaluate();
+      for (std::size_t c = 0; c < staged; ++c) {
+        const auto i = static_cast<std::size_t>(batch.i(c)), j = static_cast<std::size_t>(batch.j(c));
+        const Vec3 f = batch.force(c);
+        p.force[i] += f;
+        p.torque[i] += batch.torque_i(c);
         if (j < hi) {
-          p.force[j] -= c.force;
-          p.torque[j] += c.torque_j;
+          p.force[j] -= f;
+          p.torque[j] += batch.torque_j(c);
         } else {
-          parked.push_back({static_cast<std::int32_t>(j), c.force, c.torque_j});
+          parked.push_back({static_cast<std::int32_t>(j), f, batch.torque_j(c)});
         }
-        ++count;
-        ratio_max = std::max(ratio_max, ratio);
+        ratio_max = std::max(ratio_max, batch.overlap_ratio(c));
+      }
+      count += staged;
+    };
+    // Stage the touching pairs without a branch on touching (it is as likely
+    // as not, so a branch would be mispredicted half the time).
+    const Vec3* x = p.x.data();
+    const double* radius = p.radius.data();
+    const std::int32_t* row = rs.data();
+    const std::int32_t* column = col.data();
+    std::uint8_t* live = touching.data();
+    std::int32_t* si = batch.slots_i();
+    std::int32_t* sj = batch.slots_j();
+    std::int32_t* sk = batch.slots_k();
+    std::size_t staged = 0;
+    for (std::size_t i = hi; i-- > lo;) {
+      const Vec3 xi = x[i];
+      const double ri = radius[i];
+      for (std::int32_t k = row[i]; k < row[i + 1]; ++k) {
+        const std::int32_t j = column[k];
+        const double rsum = ri + radius[j];
+        const bool in = norm2(xi - x[j]) < rsum * rsum;
+        si[staged] = static_cast<std::int32_t>(i);
+        sj[staged] = j;
+        sk[staged] = k;
+        staged += in;
+        const std::uint8_t was = live[k];
+        live[k] = in;
+        if (was > static_cast<std::uint8_t>(in)) hist[k] = ContactHistory{};  // ended: forget its history
+        if (staged == PairBatch::kCapacity) {
+          apply(staged);
+          staged = 0;
+        }
       }
     }
+    apply(staged);
     contacts[t] = count;
     max_ratio[t] = ratio_max;
   });

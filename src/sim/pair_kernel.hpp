@@ -1,7 +1,8 @@
 #pragma once
 // One particle-particle contact: geometry from the two particles' state, then
-// the contact law. Shared by the serial and the threaded pair loops so both
-// compute exactly the same numbers.
+// the contact law. `pair_geometry` is a template over the lane type, so the
+// batched pair loop (SIMD, pair_forces.cpp) and the one-contact path (the
+// census, tests) run the same source and give the same bits.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -11,13 +12,50 @@
 
 namespace demix {
 
+// The two particles of a contact, one contact per lane.
+template <class T>
+struct PairBodies {
+  Vec3T<T> d;  // x_i - x_j
+  T dist2;     // |d|^2, already known to be below (r_i + r_j)^2
+  T ri, rj, mi, mj, inertia_i, inertia_j;
+  Vec3T<T> vi, vj, wi, wj;
+};
+
+template <class T>
+[[gnu::always_inline]] inline ContactGeometryT<T> pair_geometry(const PairBodies<T>& b, const Mask<T>& needs_roll_inertia,
+                                                                T& overlap_ratio) {
+  const T rsum = b.ri + b.rj;
+  const T dist = lane_sqrt(b.dist2);
+  ContactGeometryT<T> g;
+  g.normal = b.d * (1.0 / dist);
+  g.overlap = rsum - dist;
+  // R* = ri rj / (ri + rj) and m* = mi mj / (mi + mj) with one division.
+  const T inv = 1.0 / (rsum * (b.mi + b.mj));
+  g.r_eff = b.ri * b.rj * (b.mi + b.mj) * inv;
+  g.m_eff = b.mi * b.mj * rsum * inv;
+  // The contact point is the middle of the overlap, at r - delta/2 from each
+  // centre (as LAMMPS pair granular): one point for both bodies, so the
+  // tangential force's torques conserve angular momentum.
+  g.arm_i = b.ri - 0.5 * g.overlap;
+  g.arm_j = b.rj - 0.5 * g.overlap;
+  g.inertia_roll = 0.0;
+  if (any_lane(needs_roll_inertia)) {  // only rolling model C needs it
+    const T ii = b.inertia_i + b.mi * b.ri * b.ri, ij = b.inertia_j + b.mj * b.rj * b.rj;
+    g.inertia_roll = select(needs_roll_inertia, ii * ij / (ii + ij), T(0.0));
+  }
+  // Contact-point velocities: v_i + w_i x (-arm_i n) minus v_j + w_j x (arm_j n).
+  g.v_rel = b.vi - b.vj - cross(b.wi * g.arm_i + b.wj * g.arm_j, g.normal);
+  g.omega_rel = b.wi - b.wj;
+  overlap_ratio = g.overlap / lane_min(b.ri, b.rj);
+  return g;
+}
+
 // Returns false, and forgets the pair's history, when i and j do not touch.
 [[gnu::always_inline]] inline bool pair_contact(const Particles& p, const MaterialTable& materials, std::size_t i,
                                                 std::size_t j, ContactHistory& hist, std::uint8_t& touching,
                                                 double history_dt, ContactResult& out, double& overlap_ratio) {
   const Vec3 d = p.x[i] - p.x[j];
-  const double ri = p.radius[i], rj = p.radius[j];
-  const double rsum = ri + rj;
+  const double rsum = p.radius[i] + p.radius[j];
   const double dist2 = norm2(d);
   if (dist2 >= rsum * rsum) {
     if (touching) {  // the contact ended: forget its history
@@ -27,31 +65,11 @@ namespace demix {
     return false;
   }
   touching = 1;
-  const double dist = std::sqrt(dist2);
-  ContactGeometry g;
-  g.normal = d * (1.0 / dist);
-  g.overlap = rsum - dist;
-  const double mi = p.mass[i], mj = p.mass[j];
-  // R* = ri rj / (ri + rj) and m* = mi mj / (mi + mj) with one division.
-  const double inv = 1.0 / (rsum * (mi + mj));
-  g.r_eff = ri * rj * (mi + mj) * inv;
-  g.m_eff = mi * mj * rsum * inv;
-  // The contact point is the middle of the overlap, at r - delta/2 from each
-  // centre (as LAMMPS pair granular): one point for both bodies, so the
-  // tangential force's torques conserve angular momentum.
-  g.arm_i = ri - 0.5 * g.overlap;
-  g.arm_j = rj - 0.5 * g.overlap;
-  const PairParams& params = materials.pair(p.species[i], p.species[j]);
-  g.inertia_roll = 0;
-  if (params.rolling == RollingLaw::Epsd) {  // only model C needs it
-    const double ii = p.inertia[i] + mi * ri * ri, ij = p.inertia[j] + mj * rj * rj;
-    g.inertia_roll = ii * ij / (ii + ij);
-  }
-  // Contact-point velocities: v_i + w_i x (-arm_i n) minus v_j + w_j x (arm_j n).
-  g.v_rel = p.v[i] - p.v[j] - cross(p.omega[i] * g.arm_i + p.omega[j] * g.arm_j, g.normal);
-  g.omega_rel = p.omega[i] - p.omega[j];
+  const LawParams<double> params = law_params(materials.pair(p.species[i], p.species[j]));
+  const PairBodies<double> b{d,          dist2,      p.radius[i], p.radius[j], p.mass[i], p.mass[j], p.inertia[i],
+                             p.inertia[j], p.v[i], p.v[j],      p.omega[i],  p.omega[j]};
+  const ContactGeometry g = pair_geometry(b, params.rolling_epsd, overlap_ratio);
   out = evaluate_contact(params, g, hist, history_dt);
-  overlap_ratio = g.overlap / std::min(ri, rj);
   return true;
 }
 

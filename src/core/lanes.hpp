@@ -1,0 +1,85 @@
+#pragma once
+// Lane types for code that runs either on one value (double) or on a SIMD
+// batch of values (Lanes: as many doubles as the target's vector registers
+// hold, 4 with AVX2). The contact law is written once against the helpers
+// below; instantiated with double it is the ordinary scalar code.
+//
+// Every helper maps to correctly rounded IEEE operations on each lane (no
+// fused multiply-add, see CMakeLists.txt), so a contact gives the same bits
+// whether it went through the scalar or the batched path.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <experimental/simd>
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
+#include "core/vec3.hpp"
+
+namespace demix {
+
+namespace stdx = std::experimental;
+
+using Lanes = stdx::native_simd<double>;
+using LaneMask = Lanes::mask_type;
+inline constexpr std::size_t kLanes = Lanes::size();
+
+template <class T>
+struct MaskOf {
+  using type = typename T::mask_type;
+};
+template <>
+struct MaskOf<double> {
+  using type = bool;
+};
+template <class T>
+using Mask = typename MaskOf<T>::type;
+
+// select(m, a, b): a where m holds, b elsewhere.
+inline double select(bool m, double a, double b) { return m ? a : b; }
+inline Lanes select(const LaneMask& m, const Lanes& a, Lanes b) {
+  stdx::where(m, b) = a;
+  return b;
+}
+
+template <class T, class M>
+Vec3T<T> select(const M& m, const Vec3T<T>& a, const Vec3T<T>& b) {
+  return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
+}
+
+inline bool any_lane(bool m) { return m; }
+inline bool any_lane(const LaneMask& m) { return stdx::any_of(m); }
+inline bool all_lanes(bool m) { return m; }
+inline bool all_lanes(const LaneMask& m) { return stdx::all_of(m); }
+
+inline double lane_sqrt(double v) { return std::sqrt(v); }
+inline Lanes lane_sqrt(const Lanes& v) { return stdx::sqrt(v); }
+inline double lane_abs(double v) { return std::fabs(v); }
+inline Lanes lane_abs(const Lanes& v) { return stdx::abs(v); }
+// std::min's rule, b < a ? b : a, on every lane.
+inline double lane_min(double a, double b) { return std::min(a, b); }
+inline Lanes lane_min(const Lanes& a, const Lanes& b) { return select(b < a, b, a); }
+
+// The vectors *at(0), ..., *at(kLanes - 1) as three lane vectors. With AVX2
+// each vector is one masked load (the fourth double is not read, so the last
+// element of an array is safe) and the four are transposed in registers: a
+// third of the instructions of element-wise loads.
+template <class At>
+[[gnu::always_inline]] inline Vec3T<Lanes> gather_lanes(At at) {
+#if defined(__AVX2__)
+  if constexpr (kLanes == 4) {
+    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+    const __m256d a0 = _mm256_maskload_pd(&at(0)->x, xyz), a1 = _mm256_maskload_pd(&at(1)->x, xyz);
+    const __m256d a2 = _mm256_maskload_pd(&at(2)->x, xyz), a3 = _mm256_maskload_pd(&at(3)->x, xyz);
+    const __m256d xz01 = _mm256_unpacklo_pd(a0, a1), y01 = _mm256_unpackhi_pd(a0, a1);
+    const __m256d xz23 = _mm256_unpacklo_pd(a2, a3), y23 = _mm256_unpackhi_pd(a2, a3);
+    return {Lanes(_mm256_permute2f128_pd(xz01, xz23, 0x20)), Lanes(_mm256_permute2f128_pd(y01, y23, 0x20)),
+            Lanes(_mm256_permute2f128_pd(xz01, xz23, 0x31))};
+  }
+#endif
+  return {Lanes([&](auto l) { return at(l)->x; }), Lanes([&](auto l) { return at(l)->y; }),
+          Lanes([&](auto l) { return at(l)->z; })};
+}
+
+}  // namespace demix

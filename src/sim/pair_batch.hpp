@@ -1,0 +1,170 @@
+#pragma once
+// The contact law on a batch of particle-particle contacts at once.
+//
+// The pair loop (pair_forces.cpp) first finds the pairs that touch, in its
+// canonical sweep order, and stages them here; each group of kLanes contacts
+// then goes through pair_geometry and evaluate_contact instantiated on SIMD
+// lanes, and the results come back in the same order to be added to the
+// particles. One contact alone is dominated by the latency of its chain of
+// square roots and divisions; several contacts side by side hide it.
+//
+// A contact's numbers do not depend on its lane or on its batch: the lane code
+// is the scalar code on each lane (core/lanes.hpp), and a partly filled group
+// is padded with copies of its last contact whose results are dropped.
+#include <cstdint>
+
+#include "sim/pair_kernel.hpp"
+
+namespace demix {
+
+class PairBatch {
+ public:
+  static constexpr std::size_t kCapacity = 16 * kLanes;
+
+  PairBatch(const Particles& p, const MaterialTable& materials, ContactHistory* history, double history_dt)
+      : p_(p), materials_(materials), hist_(history), dt_(history_dt), uniform_(materials.count() == 1) {}
+
+  // The staging slots, filled by the caller (i, j and the pair's index k into
+  // the history) for contacts 0 .. n-1, then declared with set_size(n). Filling
+  // through raw arrays lets the caller's loop keep its count in a register and
+  // stage without a branch.
+  std::int32_t* slots_i() { return i_; }
+  std::int32_t* slots_j() { return j_; }
+  std::int32_t* slots_k() { return k_; }
+  void set_size(std::size_t n) { count_ = n; }
+  std::size_t size() const { return count_; }
+
+  // Evaluates every staged contact, writes its new history, and leaves its
+  // force and torques in the arrays below.
+  void evaluate() {
+    if (count_ == 0) return;
+    const std::size_t groups = (count_ + kLanes - 1) / kLanes;
+    for (std::size_t c = count_; c < groups * kLanes; ++c) {  // pad the last group
+      i_[c] = i_[count_ - 1];
+      j_[c] = j_[count_ - 1];
+      k_[c] = k_[count_ - 1];
+    }
+    for (std::size_t g = 0; g < groups; ++g) evaluate_group(g * kLanes);
+  }
+
+  std::int32_t i(std::size_t c) const { return i_[c]; }
+  std::int32_t j(std::size_t c) const { return j_[c]; }
+  Vec3 force(std::size_t c) const { return {fx_[c], fy_[c], fz_[c]}; }
+  Vec3 torque_i(std::size_t c) const { return {tix_[c], tiy_[c], tiz_[c]}; }
+  Vec3 torque_j(std::size_t c) const { return {tjx_[c], tjy_[c], tjz_[c]}; }
+  double overlap_ratio(std::size_t c) const { return ratio_[c]; }
+
+ private:
+  template <class Get>
+  Lanes gather(std::size_t c, Get get) const {
+    return Lanes([&](auto l) { return get(c + l); });
+  }
+  Vec3T<Lanes> gather(std::size_t c, const std::vector<Vec3>& a, const std::int32_t* index) const {
+    return gather_lanes([&](std::size_t l) { return &a[index[c + l]]; });
+  }
+  Lanes gather(std::size_t c, const std::vector<double>& a, const std::int32_t* index) const {
+    return gather(c, [&](std::size_t q) { return a[index[q]]; });
+  }
+
+  LawParams<Lanes> law_lanes(std::size_t c) const {
+    const PairParams* pp[kLanes];
+    bool same = true;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      pp[l] = &materials_.pair(p_.species[i_[c + l]], p_.species[j_[c + l]]);
+      same = same && pp[l] == pp[0];
+    }
+    if (uniform_ || same) {  // one pair of species: broadcast
+      const LawParams<double> s = law_params(*pp[0]);
+      return {LaneMask(s.hertz),         LaneMask(s.rolling_constant), LaneMask(s.rolling_epsd),
+              s.e_star,                  s.g_star,                     s.beta,
+              s.gt_over_gn,              s.friction,                   s.rolling_friction,
+              s.rolling_damping,         s.stiffness,                  s.collision_time,
+              s.kt_ratio,                s.log_e};
+    }
+    bool hertz[kLanes], constant[kLanes], epsd[kLanes];
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      hertz[l] = pp[l]->law == NormalLaw::HertzMindlin;
+      constant[l] = pp[l]->rolling == RollingLaw::ConstantTorque;
+      epsd[l] = pp[l]->rolling == RollingLaw::Epsd;
+    }
+    auto field = [&](double PairParams::*f) { return Lanes([&](auto l) { return pp[l]->*f; }); };
+    return {LaneMask(hertz, stdx::element_aligned),
+            LaneMask(constant, stdx::element_aligned),
+            LaneMask(epsd, stdx::element_aligned),
+            field(&PairParams::e_star),
+            field(&PairParams::g_star),
+            field(&PairParams::beta),
+            field(&PairParams::gt_over_gn),
+            field(&PairParams::friction),
+            field(&PairParams::rolling_friction),
+            field(&PairParams::rolling_damping),
+            field(&PairParams::stiffness),
+            field(&PairParams::collision_time),
+            field(&PairParams::kt_ratio),
+            field(&PairParams::log_e)};
+  }
+
+  void evaluate_group(std::size_t c) {
+    const LawParams<Lanes> law = law_lanes(c);
+    PairBodies<Lanes> b;
+    const Vec3T<Lanes> xi = gather(c, p_.x, i_), xj = gather(c, p_.x, j_);
+    b.d = xi - xj;
+    b.dist2 = norm2(b.d);
+    b.ri = gather(c, p_.radius, i_);
+    b.rj = gather(c, p_.radius, j_);
+    b.mi = gather(c, p_.mass, i_);
+    b.mj = gather(c, p_.mass, j_);
+    if (any_lane(law.rolling_epsd)) {
+      b.inertia_i = gather(c, p_.inertia, i_);
+      b.inertia_j = gather(c, p_.inertia, j_);
+    }
+    b.vi = gather(c, p_.v, i_);
+    b.vj = gather(c, p_.v, j_);
+    b.wi = gather(c, p_.omega, i_);
+    b.wj = gather(c, p_.omega, j_);
+    Lanes ratio;
+    const ContactGeometryT<Lanes> g = pair_geometry(b, law.rolling_epsd, ratio);
+
+    ContactHistoryT<Lanes> h;
+    auto hist = [&](Vec3 ContactHistory::*part) {
+      return gather_lanes([&](std::size_t l) { return &(hist_[k_[c + l]].*part); });
+    };
+    h.tangential = hist(&ContactHistory::tangential);
+    const bool rolling = any_lane(law.rolling_epsd);  // only model C keeps a rolling history
+    if (rolling) h.rolling = hist(&ContactHistory::rolling);
+    const ContactResultT<Lanes> r = evaluate_contact(law, g, h, dt_);
+
+    const std::size_t valid = std::min(kLanes, count_ - c);  // padded lanes write nothing
+    for (std::size_t l = 0; l < valid; ++l) {
+      ContactHistory& out = hist_[k_[c + l]];
+      out.tangential = {h.tangential.x[l], h.tangential.y[l], h.tangential.z[l]};
+      if (rolling) out.rolling = {h.rolling.x[l], h.rolling.y[l], h.rolling.z[l]};
+    }
+    r.force.x.copy_to(fx_ + c, stdx::element_aligned);
+    r.force.y.copy_to(fy_ + c, stdx::element_aligned);
+    r.force.z.copy_to(fz_ + c, stdx::element_aligned);
+    r.torque_i.x.copy_to(tix_ + c, stdx::element_aligned);
+    r.torque_i.y.copy_to(tiy_ + c, stdx::element_aligned);
+    r.torque_i.z.copy_to(tiz_ + c, stdx::element_aligned);
+    r.torque_j.x.copy_to(tjx_ + c, stdx::element_aligned);
+    r.torque_j.y.copy_to(tjy_ + c, stdx::element_aligned);
+    r.torque_j.z.copy_to(tjz_ + c, stdx::element_aligned);
+    ratio.copy_to(ratio_ + c, stdx::element_aligned);
+  }
+
+  const Particles& p_;
+  const MaterialTable& materials_;
+  ContactHistory* hist_;
+  double dt_;
+  bool uniform_;
+  std::size_t count_ = 0;
+  // One slot more than the capacity: the caller writes a candidate before it
+  // knows whether it counts.
+  std::int32_t i_[kCapacity + 1], j_[kCapacity + 1], k_[kCapacity + 1];
+  double fx_[kCapacity], fy_[kCapacity], fz_[kCapacity];
+  double tix_[kCapacity], tiy_[kCapacity], tiz_[kCapacity];
+  double tjx_[kCapacity], tjy_[kCapacity], tjz_[kCapacity];
+  double ratio_[kCapacity];
+};
+
+}  // namespace demix
