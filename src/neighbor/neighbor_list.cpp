@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/parallel.hpp"
+
 namespace demix {
 namespace {
 
@@ -45,12 +47,21 @@ void sort_by_row(std::vector<std::uint64_t>& pairs, std::size_t rows) {
 
 }  // namespace
 
-bool NeighborList::needs_rebuild(const Particles& p) const {
+bool NeighborList::needs_rebuild(const Particles& p, int threads) const {
   if (!valid_ || x_at_build_.size() != p.size()) return true;
   const double lim2 = 0.25 * skin_ * skin_;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (norm2(p.x[i] - x_at_build_[i]) > lim2) return true;
-  return false;
+  // In chunks, so that several threads can share the scan; the answer is an
+  // OR and does not depend on the split.
+  constexpr std::size_t kChunk = 4096;
+  const std::size_t chunks = (p.size() + kChunk - 1) / kChunk;
+  std::vector<char> moved(chunks, 0);
+  parallel_for(threads, chunks, [&](std::size_t c) {
+    const std::size_t end = std::min(p.size(), (c + 1) * kChunk);
+    char any = 0;
+    for (std::size_t i = c * kChunk; i < end; ++i) any |= norm2(p.x[i] - x_at_build_[i]) > lim2;
+    moved[c] = any;
+  });
+  return std::find(moved.begin(), moved.end(), 1) != moved.end();
 }
 
 std::vector<NeighborList::Carried> NeighborList::extract(const std::vector<std::int64_t>* map) const {

@@ -34,7 +34,7 @@ class NeighborList {
   // Rebuild from current positions; the history of pairs that stay in the list
   // is carried over, new pairs start with zero history.
   void build(const Particles& p);
-  bool needs_rebuild(const Particles& p) const;
+  bool needs_rebuild(const Particles& p, int threads = 1) const;
   // Particles were compacted (removed); old_to_new maps slots (-1 = removed).
   // Keeps histories and forces a rebuild.
   void remap(const std::vector<std::int64_t>& old_to_new);

@@ -35,15 +35,30 @@ void Simulation::particle_forces(double history_dt) {
   const std::size_t n = p.size();
   const int ranges = threads_ > 1 && n > 1000 ? threads_ : 1;
 
-  // Range boundaries by pair count.
-  std::vector<std::size_t> bound(ranges + 1, n);
-  bound[0] = 0;
-  const double total = rs.empty() ? 0.0 : static_cast<double>(rs.back());
-  for (int t = 1; t < ranges; ++t) {
-    const auto target = static_cast<std::int32_t>(total * t / ranges);
-    bound[t] = static_cast<std::size_t>(std::lower_bound(rs.begin(), rs.end() - 1, target) - rs.begin());
-    bound[t] = std::max(bound[t], bound[t - 1]);
+  // Range boundaries by estimated cost: a pair's distance check plus, for
+  // each pair that touched at the last step, about three times as much for its
+  // contact law (measured with perf on the dense bed). Any boundaries give the
+  // same results; these keep the threads equally busy.
+  // Recomputed every 50 steps and after a rebuild: the load changes slowly,
+  // and the serial scan would otherwise idle the other threads each step.
+  row_contacts_.resize(n, 0);
+  if (bound_.size() != static_cast<std::size_t>(ranges) + 1 || bound_.back() != n || bound_builds_ != nlist_.builds() ||
+      step_ % 50 == 0) {
+    bound_.assign(ranges + 1, n);
+    bound_[0] = 0;
+    bound_builds_ = nlist_.builds();
+    if (ranges > 1) {
+      double total = 0;
+      for (std::size_t i = 0; i < n; ++i) total += (rs[i + 1] - rs[i]) + 3.0 * row_contacts_[i];
+      double sum = 0;
+      int t = 1;
+      for (std::size_t i = 0; i < n && t < ranges; ++i) {
+        sum += (rs[i + 1] - rs[i]) + 3.0 * row_contacts_[i];
+        while (t < ranges && sum >= total * t / ranges) bound_[t++] = i + 1;
+      }
+    }
   }
+  const std::vector<std::size_t>& bound = bound_;
   parked_.resize(ranges);
 
   std::vector<std::size_t> contacts(ranges, 0);
@@ -53,6 +68,12 @@ void Simulation::particle_forces(double history_dt) {
     auto& parked = parked_[t];
     parked.clear();
     const std::size_t lo = bound[t], hi = bound[t + 1];
+    // Each particle starts at its weight; the range's own particles first, as
+    // nothing adds to them before this thread does.
+    for (std::size_t i = lo; i < hi; ++i) {
+      p.force[i] = gravity_ * p.mass[i];
+      p.torque[i] = {};
+    }
     std::size_t count = 0;
     double ratio_max = 0;
     PairBatch batch(p, materials_, hist.data(), history_dt);
@@ -85,9 +106,11 @@ void Simulation::particle_forces(double history_dt) {
     std::int32_t* sj = batch.slots_j();
     std::int32_t* sk = batch.slots_k();
     std::size_t staged = 0;
+    std::uint32_t* row_contacts = row_contacts_.data();
     for (std::size_t i = hi; i-- > lo;) {
       const Vec3 xi = x[i];
       const double ri = radius[i];
+      std::uint32_t in_row = 0;
       for (std::int32_t k = row[i]; k < row[i + 1]; ++k) {
         const std::int32_t j = column[k];
         const double rsum = ri + radius[j];
@@ -96,6 +119,7 @@ void Simulation::particle_forces(double history_dt) {
         sj[staged] = j;
         sk[staged] = k;
         staged += in;
+        in_row += in;
         const std::uint8_t was = live[k];
         live[k] = in;
         if (was > static_cast<std::uint8_t>(in)) hist[k] = ContactHistory{};  // ended: forget its history
@@ -104,6 +128,7 @@ void Simulation::particle_forces(double history_dt) {
           staged = 0;
         }
       }
+      row_contacts[i] = in_row;
     }
     apply(staged);
     contacts[t] = count;

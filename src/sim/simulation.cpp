@@ -153,7 +153,7 @@ void Simulation::step() {
 void Simulation::compute_forces(double history_dt) {
   refresh_wall_poses();
   Particles& p = particles_;
-  if (nlist_.needs_rebuild(p) || walls_moved_too_far()) {
+  if (nlist_.needs_rebuild(p, threads_) || walls_moved_too_far()) {
     nlist_.invalidate();
     if (nlist_.skin() == 0 && p.size() > 0)  // default skin: 0.4 x the smallest radius
       nlist_.set_skin(0.4 * *std::min_element(p.radius.begin(), p.radius.end()));
@@ -164,11 +164,7 @@ void Simulation::compute_forces(double history_dt) {
     build_wall_candidates();
   }
   stats_ = {};
-  parallel_for(p.size() > 4096 ? threads_ : 1, p.size(), [&](std::size_t i) {
-    p.force[i] = gravity_ * p.mass[i];
-    p.torque[i] = {};
-  });
-  particle_forces(history_dt);
+  particle_forces(history_dt);  // starts every particle's force at its weight
   wall_forces(history_dt);
 }
 

@@ -136,6 +136,9 @@ class Simulation {
     Vec3 force, torque;
   };
   std::vector<std::vector<Parked>> parked_;
+  std::vector<std::size_t> bound_;  // row ranges of the threads in the pair loop
+  std::uint64_t bound_builds_ = 0;   // list build they were computed for
+  std::vector<std::uint32_t> row_contacts_;  // per row of the pair list: contacts at the last step, to balance threads
   std::vector<Vec3> chunk_wall_force_, chunk_wall_torque_;
   std::vector<std::size_t> chunk_contacts_;
   std::vector<double> chunk_max_ratio_;

@@ -15,7 +15,11 @@
 namespace demix {
 namespace {
 
-constexpr std::size_t kChunk = 2048;
+// Candidates per chunk of the threaded wall loops. A wall's total force is
+// summed per chunk and then over chunks in order, so it depends on this size
+// but not on the thread count. Small enough that the few thousand candidates
+// of a container's wall are shared by the threads.
+constexpr std::size_t kChunk = 256;
 
 }  // namespace
 
@@ -137,6 +141,11 @@ void Simulation::wall_forces(double history_dt) {
       chunk_max_ratio_.assign(chunks, 0.0);
       parallel_for(threads_, chunks, [&](std::size_t c) {
         const std::size_t end = std::min(count, (c + 1) * kChunk);
+        // Summed in locals and stored once: neighbouring chunks' entries share
+        // cache lines, and threads writing them per contact would fight over them.
+        Vec3 force, torque;
+        std::size_t touching_count = 0;
+        double ratio_max = 0;
         for (std::size_t q = c * kChunk; q < end; ++q) {
           const std::size_t i = list ? static_cast<std::size_t>(list[q]) : q;
           const double ri = p.radius[i];
@@ -155,11 +164,15 @@ void Simulation::wall_forces(double history_dt) {
               evaluate_contact(materials_.pair(p.species[i], wall.species), g, hist[i], history_dt);
           p.force[i] += r.force;
           p.torque[i] += r.torque_i;
-          chunk_wall_force_[c] -= r.force;
-          chunk_wall_torque_[c] += cross(cp - view.ref, -r.force) + r.torque_j;
-          ++chunk_contacts_[c];
-          chunk_max_ratio_[c] = std::max(chunk_max_ratio_[c], g.overlap / ri);
+          force -= r.force;
+          torque += cross(cp - view.ref, -r.force) + r.torque_j;
+          ++touching_count;
+          ratio_max = std::max(ratio_max, g.overlap / ri);
         }
+        chunk_wall_force_[c] = force;
+        chunk_wall_torque_[c] = torque;
+        chunk_contacts_[c] = touching_count;
+        chunk_max_ratio_[c] = ratio_max;
       });
       for (std::size_t c = 0; c < chunks; ++c) {
         wall.force += chunk_wall_force_[c];
