@@ -90,7 +90,7 @@ void NeighborList::remap(const std::vector<std::int64_t>& old_to_new) {
   valid_ = false;
 }
 
-void NeighborList::build(const Particles& p) {
+void NeighborList::build(const Particles& p, int threads) {
   std::vector<Carried> carried = has_pending_ ? std::move(pending_) : extract(nullptr);
   has_pending_ = false;
   pending_.clear();
@@ -181,65 +181,89 @@ void NeighborList::build(const Particles& p) {
     }
   }
 
-  std::vector<std::uint64_t> pairs;
-  pairs.reserve(n * 8);
-  auto emit = [&](std::int32_t i, std::int32_t j) {
-    const auto a = static_cast<std::uint32_t>(std::min(i, j));
-    const auto b = static_cast<std::uint32_t>(std::max(i, j));
-    pairs.push_back(pair_key(a, b));
-  };
+  // Candidate pairs are found in slabs of cells (z layers of each level's
+  // grid, then blocks of large particles), each slab into its own list, the
+  // slabs shared by the threads. The lists are then sorted into rows, so the
+  // result does not depend on the split or the thread count.
   auto close = [&](const Packed& a, const Packed& b) {
     const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
     const double cut = a.r + b.r + skin_;
     return dx * dx + dy * dy + dz * dz < cut * cut;
   };
+  auto key = [](std::int32_t i, std::int32_t j) {
+    return pair_key(static_cast<std::uint32_t>(std::min(i, j)), static_cast<std::uint32_t>(std::max(i, j)));
+  };
   // Pairs within a level: each cell against itself and its 13 forward
   // neighbours (cells are at least one largest diameter plus the skin wide).
   static const int kHalf[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1}, {0, -1, 1}, {1, -1, 1},
                                    {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},  {-1, 1, 1}, {0, 1, 1},   {1, 1, 1}};
-  for (int l = 0; l < levels_; ++l) {
+  auto same_level = [&](int l, int iz, std::vector<std::uint64_t>& out) {
     const Grid& g = grids[l];
     const auto& pk = packed[l];
-    for (int iz = 0; iz < g.nz; ++iz)
-      for (int iy = 0; iy < g.ny; ++iy)
-        for (int ix = 0; ix < g.nx; ++ix) {
-          const std::size_t c = g.index(ix, iy, iz);
-          const std::int32_t b0 = g.start[c], b1 = g.start[c + 1];
-          if (b0 == b1) continue;
+    for (int iy = 0; iy < g.ny; ++iy)
+      for (int ix = 0; ix < g.nx; ++ix) {
+        const std::size_t c = g.index(ix, iy, iz);
+        const std::int32_t b0 = g.start[c], b1 = g.start[c + 1];
+        if (b0 == b1) continue;
+        for (std::int32_t a = b0; a < b1; ++a)
+          for (std::int32_t b = a + 1; b < b1; ++b)
+            if (close(pk[a], pk[b])) out.push_back(key(g.items[a], g.items[b]));
+        for (const auto& o : kHalf) {
+          const int jx = ix + o[0], jy = iy + o[1], jz = iz + o[2];
+          if (jx < 0 || jy < 0 || jz < 0 || jx >= g.nx || jy >= g.ny || jz >= g.nz) continue;
+          const std::size_t c2 = g.index(jx, jy, jz);
           for (std::int32_t a = b0; a < b1; ++a)
-            for (std::int32_t b = a + 1; b < b1; ++b)
-              if (close(pk[a], pk[b])) emit(g.items[a], g.items[b]);
-          for (const auto& o : kHalf) {
-            const int jx = ix + o[0], jy = iy + o[1], jz = iz + o[2];
-            if (jx < 0 || jy < 0 || jz < 0 || jx >= g.nx || jy >= g.ny || jz >= g.nz) continue;
-            const std::size_t c2 = g.index(jx, jy, jz);
-            for (std::int32_t a = b0; a < b1; ++a)
-              for (std::int32_t b = g.start[c2]; b < g.start[c2 + 1]; ++b)
-                if (close(pk[a], pk[b])) emit(g.items[a], g.items[b]);
-          }
+            for (std::int32_t b = g.start[c2]; b < g.start[c2 + 1]; ++b)
+              if (close(pk[a], pk[b])) out.push_back(key(g.items[a], g.items[b]));
         }
-  }
-  // Pairs across levels: each particle scans the grids of smaller particles.
-  for (int big = 1; big < levels_; ++big) {
-    const Grid& gb = grids[big];
-    for (std::size_t kb = 0; kb < gb.items.size(); ++kb) {
-      const Packed& pi = packed[big][kb];
-      for (int l = 0; l < big; ++l) {
-        const Grid& g = grids[l];
-        const double range = pi.r + g.rmax + skin_;
-        const int x0 = g.cx(pi.x - range), x1 = g.cx(pi.x + range);
-        const int y0 = g.cy(pi.y - range), y1 = g.cy(pi.y + range);
-        const int z0 = g.cz(pi.z - range), z1 = g.cz(pi.z + range);
-        for (int iz = z0; iz <= z1; ++iz)
-          for (int iy = y0; iy <= y1; ++iy)
-            for (int ix = x0; ix <= x1; ++ix) {
-              const std::size_t c = g.index(ix, iy, iz);
-              for (std::int32_t k = g.start[c]; k < g.start[c + 1]; ++k)
-                if (close(pi, packed[l][k])) emit(gb.items[kb], g.items[k]);
-            }
       }
+  };
+  // Pairs across levels: each large particle scans the grids of smaller ones.
+  auto across_levels = [&](int big, std::size_t kb, std::vector<std::uint64_t>& out) {
+    const Grid& gb = grids[big];
+    const Packed& pi = packed[big][kb];
+    for (int l = 0; l < big; ++l) {
+      const Grid& g = grids[l];
+      const double range = pi.r + g.rmax + skin_;
+      const int x0 = g.cx(pi.x - range), x1 = g.cx(pi.x + range);
+      const int y0 = g.cy(pi.y - range), y1 = g.cy(pi.y + range);
+      const int z0 = g.cz(pi.z - range), z1 = g.cz(pi.z + range);
+      for (int iz = z0; iz <= z1; ++iz)
+        for (int iy = y0; iy <= y1; ++iy)
+          for (int ix = x0; ix <= x1; ++ix) {
+            const std::size_t c = g.index(ix, iy, iz);
+            for (std::int32_t k = g.start[c]; k < g.start[c + 1]; ++k)
+              if (close(pi, packed[l][k])) out.push_back(key(gb.items[kb], g.items[k]));
+          }
     }
-  }
+  };
+  struct Slab {
+    int level, z;          // z >= 0: a layer of the level's grid
+    std::size_t from, to;  // z < 0: large particles from..to of the level
+  };
+  std::vector<Slab> slabs;
+  for (int l = 0; l < levels_; ++l)
+    for (int iz = 0; iz < grids[l].nz; ++iz) slabs.push_back({l, iz, 0, 0});
+  constexpr std::size_t kBigBlock = 512;
+  for (int big = 1; big < levels_; ++big)
+    for (std::size_t from = 0; from < grids[big].items.size(); from += kBigBlock)
+      slabs.push_back({big, -1, from, std::min(grids[big].items.size(), from + kBigBlock)});
+  std::vector<std::vector<std::uint64_t>> found(slabs.size());
+  parallel_for(
+      threads, slabs.size(),
+      [&](std::size_t s) {
+        const Slab& slab = slabs[s];
+        if (slab.z >= 0)
+          same_level(slab.level, slab.z, found[s]);
+        else
+          for (std::size_t kb = slab.from; kb < slab.to; ++kb) across_levels(slab.level, kb, found[s]);
+      },
+      true);
+  std::size_t total = 0;
+  for (const auto& f : found) total += f.size();
+  std::vector<std::uint64_t> pairs;
+  pairs.reserve(total);
+  for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
   sort_by_row(pairs, n);
   col_.resize(pairs.size());
   hist_.assign(pairs.size(), ContactHistory{});

@@ -33,7 +33,8 @@ class NeighborList {
 
   // Rebuild from current positions; the history of pairs that stay in the list
   // is carried over, new pairs start with zero history.
-  void build(const Particles& p);
+  // Threads share the search; the list is the same for any number.
+  void build(const Particles& p, int threads = 1);
   bool needs_rebuild(const Particles& p, int threads = 1) const;
   // Particles were compacted (removed); old_to_new maps slots (-1 = removed).
   // Keeps histories and forces a rebuild.

@@ -160,7 +160,7 @@ void Simulation::compute_forces(double history_dt) {
     // Renumber every 20 rebuilds: particles drift apart in memory as they
     // move, and the pair loop then waits on cache misses.
     if (builds_since_sort_++ % 20 == 0) sort_spatially();
-    nlist_.build(p);
+    nlist_.build(p, threads_);
     build_wall_candidates();
   }
   stats_ = {};
