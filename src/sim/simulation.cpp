@@ -157,9 +157,17 @@ void Simulation::compute_forces(double history_dt) {
     nlist_.invalidate();
     if (nlist_.skin() == 0 && p.size() > 0)  // default skin: 0.4 x the smallest radius
       nlist_.set_skin(0.4 * *std::min_element(p.radius.begin(), p.radius.end()));
-    // Renumber every 20 rebuilds: particles drift apart in memory as they
-    // move, and the pair loop then waits on cache misses.
-    if (builds_since_sort_++ % 20 == 0) sort_spatially();
+    // Renumber every 20 rebuilds, or at a rebuild 1000 steps or more after the
+    // last renumbering: particles drift apart in memory as they move, and the
+    // pair loop then waits on cache misses. The second rule matters when
+    // rebuilds are rare: a bed that settled since its last renumbering ran its
+    // dense stage 1.4 times slower than a freshly numbered one (dense-bed
+    // benchmark, one thread).
+    if (builds_since_sort_++ % 20 == 0 || step_ - last_sort_step_ >= 1000) {
+      sort_spatially();
+      last_sort_step_ = step_;
+      builds_since_sort_ = 1;
+    }
     nlist_.build(p, threads_);
     build_wall_candidates();
   }

@@ -150,6 +150,7 @@ class Simulation {
   std::vector<double> candidate_reach_;                      // [wall]: particles' reach from its reference point
   int threads_ = 1;
   std::uint64_t builds_since_sort_ = 0;
+  std::int64_t last_sort_step_ = 0;
   NeighborList nlist_;
   double dt_ = 1e-5;
   Vec3 gravity_{0, 0, -9.81};

@@ -53,6 +53,7 @@ void Simulation::save_state(BinaryWriter& w) const {
   w.put(lost_);
   w.put(stats_);
   w.put(builds_since_sort_);
+  w.put(last_sort_step_);
 }
 
 void Simulation::load_state(BinaryReader& r) {
@@ -107,6 +108,7 @@ void Simulation::load_state(BinaryReader& r) {
   r.get(lost_);
   r.get(stats_);
   r.get(builds_since_sort_);
+  r.get(last_sort_step_);
   for (std::size_t w = 0; w < walls_.size(); ++w)
     if (walls_[w].mesh && w < candidates_valid_.size() && candidates_valid_[w])
       collect_mesh_triangles(w, 2 * nlist_.skin(), false);
