@@ -35,10 +35,12 @@ void Simulation::particle_forces(double history_dt) {
   const std::size_t n = p.size();
   const int ranges = threads_ > 1 && n > 1000 ? threads_ : 1;
 
-  // Range boundaries by estimated cost: a pair's distance check plus, for
-  // each pair that touched at the last step, about three times as much for its
-  // contact law (measured with perf on the dense bed). Any boundaries give the
-  // same results; these keep the threads equally busy.
+  // Range boundaries by estimated cost, in units of one pair's distance check:
+  // kRowCost per row, and kContactCost for each pair that touched at the last
+  // step (its contact law). Both were set by timing each thread's share of the
+  // sweep on the dense bed: with them the two threads' shares agree within 2 %
+  // (with pairs alone, 14 %). Any boundaries give the same results.
+  constexpr double kRowCost = 4, kContactCost = 3;
   // Recomputed every 50 steps and after a rebuild: the load changes slowly,
   // and the serial scan would otherwise idle the other threads each step.
   row_contacts_.resize(n, 0);
@@ -49,11 +51,11 @@ void Simulation::particle_forces(double history_dt) {
     bound_builds_ = nlist_.builds();
     if (ranges > 1) {
       double total = 0;
-      for (std::size_t i = 0; i < n; ++i) total += (rs[i + 1] - rs[i]) + 3.0 * row_contacts_[i];
+      for (std::size_t i = 0; i < n; ++i) total += kRowCost + (rs[i + 1] - rs[i]) + kContactCost * row_contacts_[i];
       double sum = 0;
       int t = 1;
       for (std::size_t i = 0; i < n && t < ranges; ++i) {
-        sum += (rs[i + 1] - rs[i]) + 3.0 * row_contacts_[i];
+        sum += kRowCost + (rs[i + 1] - rs[i]) + kContactCost * row_contacts_[i];
         while (t < ranges && sum >= total * t / ranges) bound_[t++] = i + 1;
       }
     }
