@@ -14,19 +14,33 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 # the SIMD and the scalar contact kernels give the same bits, and so do builds
 # with and without AVX2 (core/lanes.hpp).
 add_compile_options(-ffp-contract=off)
-# AVX2 lanes (4 doubles) for the batched contact law when the build machine
-# runs AVX2; otherwise the same code runs on SSE2's 2 lanes, with the same
-# results. DEMIX_AVX2=OFF forces the portable build.
+# SIMD lanes for the batched contact law, the widest the build machine runs:
+# AVX-512 (8 doubles), else AVX2 (4), else SSE2's 2. Every width gives the
+# same results (core/lanes.hpp); on the dense-bed benchmark AVX-512 ran the
+# one-thread dense stage 15 to 20 % faster than AVX2 (Zen 5, README's speed
+# section). DEMIX_AVX512=OFF or DEMIX_AVX2=OFF narrow the lanes.
 option(DEMIX_AVX2 "use AVX2 if the build machine supports it" ON)
+option(DEMIX_AVX512 "use AVX-512 (F, DQ, VL, BW) if the build machine supports it" ON)
+include(CheckCXXSourceRuns)
+if(DEMIX_AVX2 AND DEMIX_AVX512)
+  set(CMAKE_REQUIRED_FLAGS "-mavx512f -mavx512dq -mavx512vl -mavx512bw")
+  check_cxx_source_runs("int main() { return __builtin_cpu_supports(\"avx512f\") && __builtin_cpu_supports(\"avx512dq\") && __builtin_cpu_supports(\"avx512vl\") && __builtin_cpu_supports(\"avx512bw\") ? 0 : 1; }" DEMIX_HAS_AVX512)
+  unset(CMAKE_REQUIRED_FLAGS)
+endif()
 if(DEMIX_AVX2)
-  include(CheckCXXSourceRuns)
   set(CMAKE_REQUIRED_FLAGS -mavx2)
   check_cxx_source_runs("int main() { return __builtin_cpu_supports(\"avx2\") ? 0 : 1; }" DEMIX_HAS_AVX2)
   unset(CMAKE_REQUIRED_FLAGS)
-  if(DEMIX_HAS_AVX2)
-    add_compile_options(-mavx2)
-  endif()
 endif()
+if(DEMIX_AVX2 AND DEMIX_AVX512 AND DEMIX_HAS_AVX512)
+  add_compile_options(-mavx2 -mavx512f -mavx512dq -mavx512vl -mavx512bw)
+elseif(DEMIX_AVX2 AND DEMIX_HAS_AVX2)
+  add_compile_options(-mavx2)
+endif()
+# Eigen serves only the small least-squares fits (measure/statistics.cpp);
+# unvectorised, they give the same bits whatever the lanes, and Eigen's
+# AVX-512 path would also want FMA, which the rule above excludes.
+add_compile_definitions(EIGEN_DONT_VECTORIZE)
 
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)

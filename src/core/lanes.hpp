@@ -1,7 +1,7 @@
 #pragma once
 // Lane types for code that runs either on one value (double) or on a SIMD
 // batch of values (Lanes: as many doubles as the target's vector registers
-// hold, 4 with AVX2). The contact law is written once against the helpers
+// hold, 4 with AVX2, 8 with AVX-512). The contact law is written once against the helpers
 // below; instantiated with double it is the ordinary scalar code.
 //
 // Every helper maps to correctly rounded IEEE operations on each lane (no
@@ -54,7 +54,14 @@ inline bool all_lanes(bool m) { return m; }
 inline bool all_lanes(const LaneMask& m) { return stdx::all_of(m); }
 
 inline double lane_sqrt(double v) { return std::sqrt(v); }
-inline Lanes lane_sqrt(const Lanes& v) { return stdx::sqrt(v); }
+inline Lanes lane_sqrt(const Lanes& v) {
+#if defined(__AVX512F__)
+  // The masked form: stdx::sqrt's _mm512_sqrt_pd fills with an undefined
+  // vector, which trips GCC 12's -Wuninitialized. Same instruction.
+  if constexpr (kLanes == 8) return Lanes(_mm512_mask_sqrt_pd(__m512d(v), __mmask8(0xff), __m512d(v)));
+#endif
+  return stdx::sqrt(v);
+}
 inline double lane_abs(double v) { return std::fabs(v); }
 inline Lanes lane_abs(const Lanes& v) { return stdx::abs(v); }
 // std::min's rule, b < a ? b : a, on every lane.
@@ -63,19 +70,40 @@ inline Lanes lane_min(const Lanes& a, const Lanes& b) { return select(b < a, b, 
 
 // The vectors *at(0), ..., *at(kLanes - 1) as three lane vectors. With AVX2
 // each vector is one masked load (the fourth double is not read, so the last
-// element of an array is safe) and the four are transposed in registers: a
-// third of the instructions of element-wise loads.
+// element of an array is safe) and each four are transposed in registers: a
+// third of the instructions of element-wise loads. With AVX-512's eight
+// lanes, two such quartets make the two halves of each lane vector.
+#if defined(__AVX2__)
+struct Quartet {
+  __m256d x, y, z;
+};
+template <class At>
+[[gnu::always_inline]] inline Quartet load_quartet(At at, std::size_t first) {
+  const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+  const __m256d a0 = _mm256_maskload_pd(&at(first)->x, xyz), a1 = _mm256_maskload_pd(&at(first + 1)->x, xyz);
+  const __m256d a2 = _mm256_maskload_pd(&at(first + 2)->x, xyz), a3 = _mm256_maskload_pd(&at(first + 3)->x, xyz);
+  const __m256d xz01 = _mm256_unpacklo_pd(a0, a1), y01 = _mm256_unpackhi_pd(a0, a1);
+  const __m256d xz23 = _mm256_unpacklo_pd(a2, a3), y23 = _mm256_unpackhi_pd(a2, a3);
+  return {_mm256_permute2f128_pd(xz01, xz23, 0x20), _mm256_permute2f128_pd(y01, y23, 0x20),
+          _mm256_permute2f128_pd(xz01, xz23, 0x31)};
+}
+#endif
+
 template <class At>
 [[gnu::always_inline]] inline Vec3T<Lanes> gather_lanes(At at) {
 #if defined(__AVX2__)
   if constexpr (kLanes == 4) {
-    const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
-    const __m256d a0 = _mm256_maskload_pd(&at(0)->x, xyz), a1 = _mm256_maskload_pd(&at(1)->x, xyz);
-    const __m256d a2 = _mm256_maskload_pd(&at(2)->x, xyz), a3 = _mm256_maskload_pd(&at(3)->x, xyz);
-    const __m256d xz01 = _mm256_unpacklo_pd(a0, a1), y01 = _mm256_unpackhi_pd(a0, a1);
-    const __m256d xz23 = _mm256_unpacklo_pd(a2, a3), y23 = _mm256_unpackhi_pd(a2, a3);
-    return {Lanes(_mm256_permute2f128_pd(xz01, xz23, 0x20)), Lanes(_mm256_permute2f128_pd(y01, y23, 0x20)),
-            Lanes(_mm256_permute2f128_pd(xz01, xz23, 0x31))};
+    const Quartet q = load_quartet(at, 0);
+    return {Lanes(q.x), Lanes(q.y), Lanes(q.z)};
+  }
+#endif
+#if defined(__AVX512F__)
+  if constexpr (kLanes == 8) {
+    const Quartet lo = load_quartet(at, 0), hi = load_quartet(at, 4);
+    // Concatenated by a shuffle, not _mm512_insertf64x4, whose undefined
+    // filler trips GCC 12's -Wuninitialized.
+    auto join = [](__m256d a, __m256d b) { return Lanes(__m512d(__builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7))); };
+    return {join(lo.x, hi.x), join(lo.y, hi.y), join(lo.z, hi.z)};
   }
 #endif
   return {Lanes([&](auto l) { return at(l)->x; }), Lanes([&](auto l) { return at(l)->y; }),

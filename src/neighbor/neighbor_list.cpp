@@ -259,7 +259,7 @@ void NeighborList::build(const Particles& p, int threads) {
         else
           for (std::size_t kb = slab.from; kb < slab.to; ++kb) across_levels(slab.level, kb, found[s]);
       },
-      true);
+      Schedule::Dynamic);
   std::size_t total = 0;
   for (const auto& f : found) total += f.size();
   std::vector<std::uint64_t> pairs;

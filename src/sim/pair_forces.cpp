@@ -22,6 +22,7 @@
 
 #include "core/parallel.hpp"
 #include "sim/pair_batch.hpp"
+#include "sim/range_balance.hpp"
 #include "sim/simulation.hpp"
 
 namespace demix {
@@ -42,7 +43,8 @@ void Simulation::particle_forces(double history_dt) {
   // (with pairs alone, 14 %). Any boundaries give the same results.
   constexpr double kRowCost = 4, kContactCost = 3;
   // Recomputed every 50 steps and after a rebuild: the load changes slowly,
-  // and the serial scan would otherwise idle the other threads each step.
+  // and the serial scan would otherwise idle the other threads each step. The
+  // shares of cost come from the threads' measured speeds (range_balance.hpp).
   row_contacts_.resize(n, 0);
   if (bound_.size() != static_cast<std::size_t>(ranges) + 1 || bound_.back() != n || bound_builds_ != nlist_.builds() ||
       step_ % 50 == 0) {
@@ -50,14 +52,19 @@ void Simulation::particle_forces(double history_dt) {
     bound_[0] = 0;
     bound_builds_ = nlist_.builds();
     if (ranges > 1) {
+      balance_.update();
+      const std::vector<double>& share = balance_.shares(ranges);
       auto cost = [&](std::size_t i) { return kRowCost + (rs[i + 1] - rs[i]) + kContactCost * row_contacts_[i]; };
       double total = 0;
       for (std::size_t i = 0; i < n; ++i) total += cost(i);
-      double sum = 0;
+      double sum = 0, cut = total * share[0];
       int t = 1;
       for (std::size_t i = 0; i < n && t < ranges; ++i) {
         sum += cost(i);
-        while (t < ranges && sum >= total * t / ranges) bound_[t++] = i + 1;
+        while (t < ranges && sum >= cut) {
+          bound_[t] = i + 1;
+          cut += total * share[t++];
+        }
       }
     }
   }
@@ -69,7 +76,9 @@ void Simulation::particle_forces(double history_dt) {
   contacts.assign(ranges, 0);
   max_ratio.assign(ranges, 0.0);
 
+  if (ranges > 1) balance_.shares(ranges);
   parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
+    const auto start = RangeBalance::Clock::now();
     auto& parked = parked_[t];
     parked.clear();
     const std::size_t lo = bound[t], hi = bound[t + 1];
@@ -138,6 +147,8 @@ void Simulation::particle_forces(double history_dt) {
     apply(staged);
     contacts[t] = count;
     max_ratio[t] = ratio_max;
+    if (ranges > 1)
+      balance_.record(static_cast<int>(t), std::chrono::duration<double>(RangeBalance::Clock::now() - start).count());
   });
   for (int t = ranges - 1; t-- > 0;)
     for (const Parked& q : parked_[t]) {

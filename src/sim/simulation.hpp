@@ -17,6 +17,7 @@
 #include "measure/snapshot.hpp"
 #include "material/material_table.hpp"
 #include "neighbor/neighbor_list.hpp"
+#include "sim/range_balance.hpp"
 #include "state/particles.hpp"
 #include "walls/wall.hpp"
 
@@ -138,6 +139,7 @@ class Simulation {
   std::vector<std::vector<Parked>> parked_;
   std::vector<std::size_t> bound_;  // row ranges of the threads in the pair loop
   std::uint64_t bound_builds_ = 0;   // list build they were computed for
+  RangeBalance balance_;              // the threads' shares of the sweep, by their measured speed
   std::vector<std::uint32_t> row_contacts_;  // per row of the pair list: contacts at the last step, to balance threads
   std::vector<std::size_t> range_contacts_;  // per thread range of the pair loop: contacts this step
   std::vector<double> range_max_ratio_;      // and the deepest overlap / radius

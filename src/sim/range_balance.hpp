@@ -1,0 +1,57 @@
+#pragma once
+// Shares of the pair sweep per thread, corrected by the time each thread
+// took. The cost estimate (rows, pairs, contacts) misjudges some rows, and
+// the cores of a virtual machine are not equally fast from one minute to the
+// next (on the 2-core benchmark machine the second thread's half of the dense
+// bed took 15 to 30 % longer than the first's). Each thread's measured speed,
+// its share of estimated cost per second, sets the next shares. Only where
+// the ranges are cut depends on this; results do not (pair_forces.cpp).
+#include <algorithm>
+#include <chrono>
+#include <cstddef>
+#include <vector>
+
+namespace demix {
+
+class RangeBalance {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  // Target share of estimated cost for each of `ranges` ranges (equal at first).
+  const std::vector<double>& shares(int ranges) {
+    if (shares_.size() != static_cast<std::size_t>(ranges)) {
+      shares_.assign(ranges, 1.0 / ranges);
+      seconds_.assign(ranges, 0.0);
+    }
+    return shares_;
+  }
+
+  // Range t took `s` seconds this step.
+  void record(int t, double s) { seconds_[t] += s; }
+
+  // New shares from the times recorded since the last call: a range whose
+  // thread was fast gets more. Half the correction is applied per call, so a
+  // one-off delay (an interrupt) does not swing the cut.
+  void update() {
+    double total = 0;
+    for (double s : seconds_) total += s;
+    const bool timed = std::all_of(seconds_.begin(), seconds_.end(), [](double s) { return s > 0; });
+    if (timed && total > 0) {
+      std::vector<double> speed(shares_.size());
+      double sum = 0;
+      for (std::size_t t = 0; t < shares_.size(); ++t) sum += speed[t] = shares_[t] / seconds_[t];
+      const double floor = 0.1 / shares_.size();  // never starve a range
+      double norm = 0;
+      for (std::size_t t = 0; t < shares_.size(); ++t)
+        norm += shares_[t] = std::max(floor, 0.5 * shares_[t] + 0.5 * speed[t] / sum);
+      for (double& s : shares_) s /= norm;
+    }
+    std::fill(seconds_.begin(), seconds_.end(), 0.0);
+  }
+
+ private:
+  std::vector<double> shares_;
+  std::vector<double> seconds_;
+};
+
+}  // namespace demix
