@@ -5,13 +5,20 @@ ratio to LIGGGHTS on one core, and peak memory per particle; then the settled
 bed height and the final translational kinetic energy of each code, to show
 they simulate the same thing.
 
-usage: compare.py DEMIX_BINARY SHARED_BENCH_DIR WORK_DIR [--quick] [--threads 1,2]"""
+With --rounds N every code runs N times, the codes taking turns (demix 1
+thread, demix 2 threads, LIGGGHTS, LAMMPS, then again), and the table shows
+each code's median with the lowest and highest rate of its rounds: this
+machine's speed drifts within minutes, and turns spread the drift over all
+codes alike.
+
+usage: compare.py DEMIX_BINARY SHARED_BENCH_DIR WORK_DIR [--quick] [--threads 1,2] [--rounds N]"""
 import argparse
 import csv
 import json
 import os
 import re
 import shutil
+import statistics
 import subprocess
 import sys
 import time
@@ -97,24 +104,37 @@ def main():
     ap.add_argument("work")
     ap.add_argument("--quick", action="store_true", help="4000 + 1000 steps instead of 40000 + 10000")
     ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--rounds", type=int, default=1, help="runs per code, taking turns; medians are shown")
     a = ap.parse_args()
     a.demix, a.bench, a.work = (os.path.abspath(x) for x in (a.demix, a.bench, a.work))
     settle, steps = (4000, 1000) if a.quick else (40000, 10000)
     os.makedirs(a.work, exist_ok=True)
-    results = []
-    for t in [int(x) for x in a.threads.split(",")]:
-        print(f"running demix, {t} thread(s) ...", flush=True)
-        results.append((f"demix ({t} thread{'s' if t > 1 else ''})", run_demix(a.demix, a.bench, a.work, settle, steps, t)))
+    codes = [(f"demix ({t} thread{'s' if t > 1 else ''})", lambda t=t: run_demix(a.demix, a.bench, a.work, settle, steps, t))
+             for t in [int(x) for x in a.threads.split(",")]]
     for name, exe, infile in [("LIGGGHTS 3.8 (1 core)", "liggghts", "liggghts_bed.in"),
                               ("LAMMPS (1 core)", "lmp", "lammps_bed.in")]:
         if not shutil.which(exe):
             print(f"{exe} not found: skipped (install the Debian package)")
             continue
-        print(f"running {name} ...", flush=True)
-        results.append((name, run_peer(name.split()[0].lower(), exe, infile, a.bench, a.work, settle, steps)))
+        codes.append((name, lambda n=name, e=exe, f=infile: run_peer(n.split()[0].lower(), e, f, a.bench, a.work,
+                                                                     settle, steps)))
+    runs = {name: [] for name, _ in codes}
+    started = time.time()
+    for k in range(a.rounds):
+        for name, run in codes:
+            print(f"round {k + 1}/{a.rounds}: running {name} ...", flush=True)
+            runs[name].append(run())
+    minutes = (time.time() - started) / 60
+    # Each code's median rate per stage; memory, bed height and energy are the
+    # same in every round (deterministic runs), so the first round's are shown.
+    results = [(name, {**r[0], "settle": statistics.median(x["settle"] for x in r),
+                       "dense": statistics.median(x["dense"] for x in r),
+                       "spread": {s: (min(x[s] for x in r), max(x[s] for x in r)) for s in ("settle", "dense")}})
+               for name, r in runs.items()]
     ref = next((r for n, r in results if n.startswith("LIGGGHTS")), None)
     print()
-    print(f"dense-bed benchmark, {N} particles, {settle} settle + {steps} dense steps, one sitting on this machine")
+    print(f"dense-bed benchmark, {N} particles, {settle} settle + {steps} dense steps, one sitting on this machine "
+          f"({a.rounds} round{'s' if a.rounds > 1 else ''}, {minutes:.0f} min{', medians' if a.rounds > 1 else ''})")
     hdr = f"{'code':<24} {'settle p-steps/s':>17} {'x LIGGGHTS':>10} {'dense p-steps/s':>16} {'x LIGGGHTS':>10} " \
           f"{'peak B/particle':>15} {'bed height mm':>13} {'final KE J':>11}"
     print(hdr)
@@ -124,6 +144,15 @@ def main():
         rd = f"{r['dense'] / ref['dense']:.2f}" if ref else "-"
         print(f"{name:<24} {r['settle']:>17.3g} {rs:>10} {r['dense']:>16.3g} {rd:>10} {r['rss'] / N:>15.0f} "
               f"{1000 * r['height']:>13.2f} {r['ke']:>11.3g}")
+    one = next((r for n, r in results if n == "demix (1 thread)"), None)
+    two = next((r for n, r in results if n == "demix (2 threads)"), None)
+    if one and two:
+        print(f"\ndemix, 2 threads against 1, dense stage: {two['dense'] / one['dense']:.2f}x")
+    if a.rounds > 1:
+        print("\nlowest and highest rate of the rounds, particle-steps/s:")
+        for name, r in results:
+            (s0, s1), (d0, d1) = r["spread"]["settle"], r["spread"]["dense"]
+            print(f"  {name:<24} settle {s0:.3g} to {s1:.3g}, dense {d0:.3g} to {d1:.3g}")
 
 
 if __name__ == "__main__":

@@ -38,7 +38,7 @@ void expect_well_formed(const NeighborList& nl, std::size_t n) {
   ASSERT_EQ(rs.size(), n + 1);
   EXPECT_EQ(rs.front(), 0);
   EXPECT_EQ(static_cast<std::size_t>(rs.back()), nl.col().size());
-  EXPECT_EQ(nl.history().size(), nl.col().size());
+  EXPECT_EQ(nl.history_size(), nl.col().size());
   for (std::size_t i = 0; i < n; ++i)
     for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
       EXPECT_GT(nl.col()[k], static_cast<std::int32_t>(i));
@@ -176,7 +176,7 @@ TEST(NeighborList, HistoryOfSurvivingPairsIsCarriedAcrossRebuilds) {
   {
     const auto& rs = nl.row_start();
     for (std::size_t i = 0; i + 1 < rs.size(); ++i)
-      for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) nl.history()[k] = tag(int(i), nl.col()[k]);
+      for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) nl.set_history(k, tag(int(i), nl.col()[k]));
   }
   const PairSet before = list_pairs(nl);
   // Move particles (some pairs leave the list, others join) and rebuild.
@@ -188,7 +188,7 @@ TEST(NeighborList, HistoryOfSurvivingPairsIsCarriedAcrossRebuilds) {
   for (std::size_t i = 0; i + 1 < rs.size(); ++i)
     for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
       const int j = nl.col()[k];
-      const ContactHistory& h = nl.history()[k];
+      const ContactHistory h = nl.history(k);
       if (before.count({int(i), j})) {
         const ContactHistory t = tag(int(i), j);
         EXPECT_TRUE(h.tangential == t.tangential && h.rolling == t.rolling) << i << "," << j;
@@ -214,7 +214,7 @@ TEST(NeighborList, HistoryOfSurvivingPairsIsCarriedAcrossRebuilds) {
   ASSERT_TRUE(list_pairs(nl).count({int(i0), a}));
   for (std::int32_t k = nl.row_start()[i0]; k < nl.row_start()[i0 + 1]; ++k)
     if (nl.col()[k] == a) {
-      EXPECT_TRUE(nl.history()[k].tangential == Vec3{} && nl.history()[k].rolling == Vec3{});
+      EXPECT_TRUE(nl.history(k).tangential == Vec3{} && nl.history(k).rolling == Vec3{});
     }
 }
 
@@ -230,7 +230,7 @@ TEST(NeighborList, RemapAfterCompactionKeepsHistoriesOfSurvivingPairs) {
   {
     const auto& rs = nl.row_start();
     for (std::size_t i = 0; i + 1 < rs.size(); ++i)
-      for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) nl.history()[k] = id_tag(p, int(i), nl.col()[k]);
+      for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) nl.set_history(k, id_tag(p, int(i), nl.col()[k]));
   }
   std::set<std::pair<std::int64_t, std::int64_t>> before_ids;
   for (const auto& pr : list_pairs(nl)) before_ids.emplace(p.id[pr.first], p.id[pr.second]);
@@ -249,7 +249,7 @@ TEST(NeighborList, RemapAfterCompactionKeepsHistoriesOfSurvivingPairs) {
   for (std::size_t i = 0; i + 1 < rs.size(); ++i)
     for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
       const int j = nl.col()[k];
-      const ContactHistory& h = nl.history()[k];
+      const ContactHistory h = nl.history(k);
       // Nothing moved, so every surviving pair was listed before.
       ASSERT_TRUE(before_ids.count({p.id[i], p.id[j]}));
       const ContactHistory t = id_tag(p, int(i), j);

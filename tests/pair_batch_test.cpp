@@ -71,7 +71,8 @@ TEST(PairBatch, SameBitsAsTheOneContactPath) {
     sim.compute_forces();  // the list is built: the next call keeps the particle order
     const Particles& p = sim.particles();
     const NeighborList& list = sim.neighbors();
-    std::vector<ContactHistory> hist = list.history();
+    std::vector<ContactHistory> hist(list.history_size());
+    for (std::size_t k = 0; k < hist.size(); ++k) hist[k] = list.history(k);
     // The reference: every pair through pair_contact, in the sweep order.
     std::vector<Vec3> force(p.size()), torque(p.size());
     std::size_t contacts = 0, sliding_or_rolling = 0;
@@ -97,7 +98,10 @@ TEST(PairBatch, SameBitsAsTheOneContactPath) {
     EXPECT_EQ(sim.stats().particle_contacts, contacts);
     EXPECT_EQ(std::memcmp(p.force.data(), force.data(), p.size() * sizeof(Vec3)), 0) << threads << " threads";
     EXPECT_EQ(std::memcmp(p.torque.data(), torque.data(), p.size() * sizeof(Vec3)), 0) << threads << " threads";
-    EXPECT_EQ(std::memcmp(list.history().data(), hist.data(), hist.size() * sizeof(ContactHistory)), 0);
+    for (std::size_t k = 0; k < hist.size(); ++k) {
+      const ContactHistory h = list.history(k);
+      ASSERT_EQ(std::memcmp(&h, &hist[k], sizeof(ContactHistory)), 0) << "pair " << k;
+    }
   }
 }
 

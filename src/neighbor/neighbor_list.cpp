@@ -67,11 +67,10 @@ bool NeighborList::needs_rebuild(const Particles& p, int threads) const {
 
 std::vector<NeighborList::Carried> NeighborList::extract(const std::vector<std::int64_t>* map) const {
   std::vector<Carried> out;
-  const ContactHistory zero{};
   for (std::size_t i = 0; i + 1 < row_start_.size(); ++i)
     for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
-      const ContactHistory& h = hist_[k];
-      if (h.tangential == zero.tangential && h.rolling == zero.rolling) continue;
+      const ContactHistory h = history(k);
+      if (h.tangential == Vec3{} && h.rolling == Vec3{}) continue;
       std::int64_t a = static_cast<std::int64_t>(i), b = col_[k];
       if (map) {
         a = (*map)[a];
@@ -99,7 +98,8 @@ void NeighborList::build(const Particles& p, int threads) {
   const std::size_t n = p.size();
   row_start_.assign(n + 1, 0);
   col_.clear();
-  hist_.clear();
+  tangential_.clear();
+  rolling_.clear();
   touching_.clear();
   x_at_build_ = p.x;
   valid_ = true;
@@ -267,7 +267,8 @@ void NeighborList::build(const Particles& p, int threads) {
   for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
   sort_by_row(pairs, n);
   col_.resize(pairs.size());
-  hist_.assign(pairs.size(), ContactHistory{});
+  tangential_.assign(pairs.size(), Vec3{});
+  rolling_.assign(pairs.size(), Vec3{});
   // Carried pairs touched at the last step; the force loop clears the rest.
   touching_.assign(pairs.size(), 0);
   std::size_t c = 0;
@@ -278,7 +279,7 @@ void NeighborList::build(const Particles& p, int threads) {
     // Carry history: both sequences are sorted by key.
     while (c < carried.size() && carried[c].key < key) ++c;
     if (c < carried.size() && carried[c].key == key) {
-      hist_[k] = carried[c].h;
+      set_history(k, carried[c].h);
       touching_[k] = 1;
     }
   }
@@ -292,7 +293,10 @@ void NeighborList::save(BinaryWriter& w) const {
   w.put(levels_);
   w.put_vector(row_start_);
   w.put_vector(col_);
-  w.put_vector(hist_);
+  // As one array of ContactHistory, the layout checkpoints have always had.
+  std::vector<ContactHistory> hist(tangential_.size());
+  for (std::size_t k = 0; k < hist.size(); ++k) hist[k] = history(k);
+  w.put_vector(hist);
   w.put_vector(touching_);
   w.put_vector(x_at_build_);
   w.put_vector(pending_);
@@ -307,7 +311,11 @@ void NeighborList::load(BinaryReader& r) {
   r.get(levels_);
   r.get_vector(row_start_);
   r.get_vector(col_);
-  r.get_vector(hist_);
+  std::vector<ContactHistory> hist;
+  r.get_vector(hist);
+  tangential_.resize(hist.size());
+  rolling_.resize(hist.size());
+  for (std::size_t k = 0; k < hist.size(); ++k) set_history(k, hist[k]);
   r.get_vector(touching_);
   r.get_vector(x_at_build_);
   r.get_vector(pending_);

@@ -46,8 +46,18 @@ class NeighborList {
   std::size_t pair_count() const { return col_.size(); }
   const std::vector<std::int32_t>& row_start() const { return row_start_; }
   const std::vector<std::int32_t>& col() const { return col_; }
-  std::vector<ContactHistory>& history() { return hist_; }
-  const std::vector<ContactHistory>& history() const { return hist_; }
+  // Contact history per pair, in two arrays: the tangential spring of every
+  // contact and the rolling spring (rolling model C only). Split because the
+  // pair loop waits on memory: a run without rolling springs never loads
+  // their half (one pair's history was 48 bytes, of which it used 24).
+  std::vector<Vec3>& tangential() { return tangential_; }
+  std::vector<Vec3>& rolling() { return rolling_; }
+  ContactHistory history(std::size_t k) const { return {tangential_[k], rolling_[k]}; }
+  void set_history(std::size_t k, const ContactHistory& h) {
+    tangential_[k] = h.tangential;
+    rolling_[k] = h.rolling;
+  }
+  std::size_t history_size() const { return tangential_.size(); }
   // 1 while the pair touches (its history is live), per pair.
   std::vector<std::uint8_t>& touching() { return touching_; }
   std::uint64_t builds() const { return builds_; }
@@ -68,7 +78,7 @@ class NeighborList {
   bool valid_ = false;
   int levels_ = 0;
   std::vector<std::int32_t> row_start_, col_;
-  std::vector<ContactHistory> hist_;
+  std::vector<Vec3> tangential_, rolling_;
   std::vector<std::uint8_t> touching_;
   std::vector<Vec3> x_at_build_;
   mutable std::vector<char> moved_;  // needs_rebuild's per-chunk answers

@@ -18,11 +18,10 @@ void Simulation::contact_census(std::vector<ContactRecord>& out) const {
   const Particles& p = particles_;
   const auto& rows = nlist_.row_start();
   const auto& col = nlist_.col();
-  const auto& hist = nlist_.history();
   for (std::size_t i = 0; i + 1 < rows.size() && i < p.size(); ++i)
     for (std::int32_t k = rows[i]; k < rows[i + 1]; ++k) {
       const auto j = static_cast<std::size_t>(col[k]);
-      ContactHistory h = hist[k];
+      ContactHistory h = nlist_.history(k);
       std::uint8_t touching = 1;
       ContactResult r;
       double ratio = 0;

@@ -21,8 +21,9 @@ class PairBatch {
  public:
   static constexpr std::size_t kCapacity = 16 * kLanes;
 
-  PairBatch(const Particles& p, const MaterialTable& materials, ContactHistory* history, double history_dt)
-      : p_(p), materials_(materials), hist_(history), dt_(history_dt) {}
+  // The history arrays are the neighbour list's, indexed by pair.
+  PairBatch(const Particles& p, const MaterialTable& materials, Vec3* tangential, Vec3* rolling, double history_dt)
+      : p_(p), materials_(materials), tangential_(tangential), rolling_(rolling), dt_(history_dt) {}
 
   // The staging slots, filled by the caller (i, j and the pair's index k into
   // the history) for contacts 0 .. n-1, then declared with set_size(n). Filling
@@ -126,19 +127,16 @@ class PairBatch {
     const ContactGeometryT<Lanes> g = pair_geometry(b, law.rolling_epsd, ratio);
 
     ContactHistoryT<Lanes> h;
-    auto hist = [&](Vec3 ContactHistory::*part) {
-      return gather_lanes([&](std::size_t l) { return &(hist_[k_[c + l]].*part); });
-    };
-    h.tangential = hist(&ContactHistory::tangential);
+    auto hist = [&](const Vec3* part) { return gather_lanes([&](std::size_t l) { return &part[k_[c + l]]; }); };
+    h.tangential = hist(tangential_);
     const bool rolling = any_lane(law.rolling_epsd);  // only model C keeps a rolling history
-    if (rolling) h.rolling = hist(&ContactHistory::rolling);
+    if (rolling) h.rolling = hist(rolling_);
     const ContactResultT<Lanes> r = evaluate_contact(law, g, h, dt_);
 
     const std::size_t valid = std::min(kLanes, count_ - c);  // padded lanes write nothing
     for (std::size_t l = 0; l < valid; ++l) {
-      ContactHistory& out = hist_[k_[c + l]];
-      out.tangential = {h.tangential.x[l], h.tangential.y[l], h.tangential.z[l]};
-      if (rolling) out.rolling = {h.rolling.x[l], h.rolling.y[l], h.rolling.z[l]};
+      tangential_[k_[c + l]] = {h.tangential.x[l], h.tangential.y[l], h.tangential.z[l]};
+      if (rolling) rolling_[k_[c + l]] = {h.rolling.x[l], h.rolling.y[l], h.rolling.z[l]};
     }
     r.force.x.copy_to(fx_ + c, stdx::element_aligned);
     r.force.y.copy_to(fy_ + c, stdx::element_aligned);
@@ -154,7 +152,8 @@ class PairBatch {
 
   const Particles& p_;
   const MaterialTable& materials_;
-  ContactHistory* hist_;
+  Vec3* tangential_;
+  Vec3* rolling_;
   double dt_;
   std::size_t count_ = 0;
   // One slot more than the capacity: the caller writes a candidate before it

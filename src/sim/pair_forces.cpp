@@ -31,7 +31,8 @@ void Simulation::particle_forces(double history_dt) {
   Particles& p = particles_;
   const auto& rs = nlist_.row_start();
   const auto& col = nlist_.col();
-  auto& hist = nlist_.history();
+  Vec3* tangential = nlist_.tangential().data();
+  Vec3* rolling = nlist_.rolling().data();
   auto& touching = nlist_.touching();
   const std::size_t n = p.size();
   const int ranges = threads_ > 1 && n > 1000 ? threads_ : 1;
@@ -90,7 +91,7 @@ void Simulation::particle_forces(double history_dt) {
     }
     std::size_t count = 0;
     double ratio_max = 0;
-    PairBatch batch(p, materials_, hist.data(), history_dt);
+    PairBatch batch(p, materials_, tangential, rolling, history_dt);
     auto apply = [&](std::size_t staged) {
       batch.set_size(staged);
       batch.evaluate();
@@ -136,7 +137,10 @@ void Simulation::particle_forces(double history_dt) {
         in_row += in;
         const std::uint8_t was = live[k];
         live[k] = in;
-        if (was > static_cast<std::uint8_t>(in)) hist[k] = ContactHistory{};  // ended: forget its history
+        if (was > static_cast<std::uint8_t>(in)) {  // ended: forget its history
+          tangential[k] = {};
+          rolling[k] = {};
+        }
         if (staged == PairBatch::kCapacity) {
           apply(staged);
           staged = 0;
