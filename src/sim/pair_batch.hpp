@@ -69,40 +69,8 @@ class PairBatch {
 
   LawParams<Lanes> law_lanes(std::size_t c) const {
     const PairParams* pp[kLanes];
-    bool same = true;
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      pp[l] = &materials_.pair(p_.species[i_[c + l]], p_.species[j_[c + l]]);
-      same = same && pp[l] == pp[0];
-    }
-    if (same) {  // one pair of species: broadcast
-      const LawParams<double> s = law_params(*pp[0]);
-      return {LaneMask(s.hertz),         LaneMask(s.rolling_constant), LaneMask(s.rolling_epsd),
-              s.e_star,                  s.g_star,                     s.beta,
-              s.gt_over_gn,              s.friction,                   s.rolling_friction,
-              s.rolling_damping,         s.stiffness,                  s.collision_time,
-              s.kt_ratio,                s.log_e};
-    }
-    bool hertz[kLanes], constant[kLanes], epsd[kLanes];
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      hertz[l] = pp[l]->law == NormalLaw::HertzMindlin;
-      constant[l] = pp[l]->rolling == RollingLaw::ConstantTorque;
-      epsd[l] = pp[l]->rolling == RollingLaw::Epsd;
-    }
-    auto field = [&](double PairParams::*f) { return Lanes([&](auto l) { return pp[l]->*f; }); };
-    return {LaneMask(hertz, stdx::element_aligned),
-            LaneMask(constant, stdx::element_aligned),
-            LaneMask(epsd, stdx::element_aligned),
-            field(&PairParams::e_star),
-            field(&PairParams::g_star),
-            field(&PairParams::beta),
-            field(&PairParams::gt_over_gn),
-            field(&PairParams::friction),
-            field(&PairParams::rolling_friction),
-            field(&PairParams::rolling_damping),
-            field(&PairParams::stiffness),
-            field(&PairParams::collision_time),
-            field(&PairParams::kt_ratio),
-            field(&PairParams::log_e)};
+    for (std::size_t l = 0; l < kLanes; ++l) pp[l] = &materials_.pair(p_.species[i_[c + l]], p_.species[j_[c + l]]);
+    return lane_law(pp);
   }
 
   void evaluate_group(std::size_t c) {

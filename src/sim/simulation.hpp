@@ -86,6 +86,10 @@ class Simulation {
   };
   const std::vector<Removed>& last_removed() const { return last_removed_; }
   const NeighborList& neighbors() const { return nlist_; }
+  // Contact history of primitive k of wall w, per particle (tests, diagnostics).
+  const std::vector<ContactHistory>& wall_history(std::size_t w, std::size_t k) const {
+    return wall_hist_[wall_prim_offset_[w] + k];
+  }
 
   // Exact state for checkpoints (materials and settings come from the
   // scenario and are not saved): a restored simulation continues bit for bit.

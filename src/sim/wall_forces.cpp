@@ -10,6 +10,7 @@
 #include "contact/contact_law.hpp"
 #include "core/parallel.hpp"
 #include "sim/simulation.hpp"
+#include "sim/wall_batch.hpp"
 #include "sim/wall_contact.hpp"
 
 namespace demix {
@@ -19,7 +20,7 @@ namespace {
 // summed per chunk and then over chunks in order, so it depends on this size
 // but not on the thread count. Small enough that the few thousand candidates
 // of a container's wall are shared by the threads.
-constexpr std::size_t kChunk = 256;
+constexpr std::size_t kChunk = WallBatch::kCapacity;
 
 }  // namespace
 
@@ -144,12 +145,13 @@ void Simulation::wall_forces(double history_dt) {
         // Summed in locals and stored once: neighbouring chunks' entries share
         // cache lines, and threads writing them per contact would fight over them.
         Vec3 force, torque;
-        std::size_t touching_count = 0;
         double ratio_max = 0;
+        // Touching candidates are staged in the chunk's order and their law
+        // evaluated on SIMD lanes (wall_batch.hpp), then added in that order.
+        WallBatch batch(p, materials_, wall.species, wall.pose.angular_velocity, hist.data(), history_dt);
         for (std::size_t q = c * kChunk; q < end; ++q) {
           const std::size_t i = list ? static_cast<std::size_t>(list[q]) : q;
-          const double ri = p.radius[i];
-          const auto hit = touch(prim, view.local(p.x[i]), ri);
+          const auto hit = touch(prim, view.local(p.x[i]), p.radius[i]);
           if (!hit) {
             if (touching[i]) {
               hist[i] = ContactHistory{};
@@ -158,17 +160,21 @@ void Simulation::wall_forces(double history_dt) {
             continue;
           }
           touching[i] = 1;
-          Vec3 cp;
-          const ContactGeometry g = wall_geometry(view, p, i, hit->normal, hit->point, hit->overlap, cp);
-          const ContactResult r =
-              evaluate_contact(materials_.pair(p.species[i], wall.species), g, hist[i], history_dt);
-          p.force[i] += r.force;
-          p.torque[i] += r.torque_i;
-          force -= r.force;
-          torque += cross(cp - view.ref, -r.force) + r.torque_j;
-          ++touching_count;
-          ratio_max = std::max(ratio_max, g.overlap / ri);
+          Vec3 normal, cp, wall_velocity;
+          wall_side(view, hit->normal, hit->point, normal, cp, wall_velocity);
+          batch.stage(static_cast<std::int32_t>(i), normal, cp, wall_velocity, hit->overlap);
         }
+        batch.evaluate();
+        for (std::size_t b = 0; b < batch.size(); ++b) {
+          const auto i = static_cast<std::size_t>(batch.i(b));
+          const Vec3 f = batch.force(b);
+          p.force[i] += f;
+          p.torque[i] += batch.torque_i(b);
+          force -= f;
+          torque += cross(batch.contact_point(b) - view.ref, -f) + batch.torque_j(b);
+          ratio_max = std::max(ratio_max, batch.overlap_ratio(b));
+        }
+        const std::size_t touching_count = batch.size();
         chunk_wall_force_[c] = force;
         chunk_wall_torque_[c] = torque;
         chunk_contacts_[c] = touching_count;

@@ -1,0 +1,133 @@
+#pragma once
+// The contact law on a batch of particle-wall contacts at once: the wall
+// counterpart of PairBatch (pair_batch.hpp).
+//
+// The wall loop (wall_forces.cpp) tests a chunk of candidates against one
+// primitive and stages each touching one here with what needs the wall's pose,
+// computed in scalar (world normal, contact point, wall velocity there). The
+// rest of the geometry (wall_body_geometry) and the contact law then run on
+// SIMD lanes, and the results come back in staging order. A contact's numbers
+// are those of the one-contact path, wall_geometry and evaluate_contact, to the
+// last bit: the same source on each lane, and a partly filled group is padded
+// with copies of its last contact whose results are dropped.
+#include <cstdint>
+
+#include "sim/pair_kernel.hpp"
+#include "sim/wall_contact.hpp"
+
+namespace demix {
+
+class WallBatch {
+ public:
+  static constexpr std::size_t kCapacity = 256;
+
+  // `history` is the primitive's, indexed by particle.
+  WallBatch(const Particles& p, const MaterialTable& materials, int wall_species, Vec3 wall_omega,
+            ContactHistory* history, double history_dt)
+      : p_(p), materials_(materials), wall_species_(wall_species), wall_omega_(wall_omega), hist_(history),
+        dt_(history_dt) {}
+
+  bool full() const { return count_ == kCapacity; }
+  std::size_t size() const { return count_; }
+  void clear() { count_ = 0; }
+
+  void stage(std::int32_t i, Vec3 normal, Vec3 cp, Vec3 wall_velocity, double overlap) {
+    const std::size_t c = count_++;
+    i_[c] = i;
+    cp_[c] = cp;
+    nx_[c] = normal.x, ny_[c] = normal.y, nz_[c] = normal.z;
+    vx_[c] = wall_velocity.x, vy_[c] = wall_velocity.y, vz_[c] = wall_velocity.z;
+    overlap_[c] = overlap;
+  }
+
+  // Evaluates every staged contact, writes its new history, and leaves its
+  // force and torques below.
+  void evaluate() {
+    if (count_ == 0) return;
+    const std::size_t groups = (count_ + kLanes - 1) / kLanes;
+    for (std::size_t c = count_; c < groups * kLanes; ++c) {  // pad the last group
+      const std::size_t last = count_ - 1;
+      i_[c] = i_[last];
+      nx_[c] = nx_[last], ny_[c] = ny_[last], nz_[c] = nz_[last];
+      vx_[c] = vx_[last], vy_[c] = vy_[last], vz_[c] = vz_[last];
+      overlap_[c] = overlap_[last];
+    }
+    for (std::size_t g = 0; g < groups; ++g) evaluate_group(g * kLanes);
+  }
+
+  std::int32_t i(std::size_t c) const { return i_[c]; }
+  Vec3 contact_point(std::size_t c) const { return cp_[c]; }
+  Vec3 force(std::size_t c) const { return {fx_[c], fy_[c], fz_[c]}; }
+  Vec3 torque_i(std::size_t c) const { return {tix_[c], tiy_[c], tiz_[c]}; }
+  Vec3 torque_j(std::size_t c) const { return {tjx_[c], tjy_[c], tjz_[c]}; }
+  double overlap_ratio(std::size_t c) const { return ratio_[c]; }
+
+ private:
+  Lanes load(const double* a, std::size_t c) const { return Lanes(a + c, stdx::element_aligned); }
+  Lanes gather(std::size_t c, const std::vector<double>& a) const {
+    return Lanes([&](auto l) { return a[i_[c + l]]; });
+  }
+  Vec3T<Lanes> gather(std::size_t c, const std::vector<Vec3>& a) const {
+    return gather_lanes([&](std::size_t l) { return &a[i_[c + l]]; });
+  }
+
+  void evaluate_group(std::size_t c) {
+    const PairParams* pp[kLanes];
+    for (std::size_t l = 0; l < kLanes; ++l) pp[l] = &materials_.pair(p_.species[i_[c + l]], wall_species_);
+    const LawParams<Lanes> law = lane_law(pp);
+    WallBodies<Lanes> b;
+    b.normal = {load(nx_, c), load(ny_, c), load(nz_, c)};
+    b.wall_velocity = {load(vx_, c), load(vy_, c), load(vz_, c)};
+    b.wall_omega = {Lanes(wall_omega_.x), Lanes(wall_omega_.y), Lanes(wall_omega_.z)};
+    b.overlap = load(overlap_, c);
+    b.radius = gather(c, p_.radius);
+    b.mass = gather(c, p_.mass);
+    b.inertia = gather(c, p_.inertia);
+    b.v = gather(c, p_.v);
+    b.omega = gather(c, p_.omega);
+    const ContactGeometryT<Lanes> g = wall_body_geometry(b);
+
+    ContactHistoryT<Lanes> h;
+    h.tangential = gather_lanes([&](std::size_t l) { return &hist_[i_[c + l]].tangential; });
+    const bool rolling = any_lane(law.rolling_epsd);  // only model C keeps a rolling history
+    if (rolling) h.rolling = gather_lanes([&](std::size_t l) { return &hist_[i_[c + l]].rolling; });
+    const ContactResultT<Lanes> r = evaluate_contact(law, g, h, dt_);
+
+    const std::size_t valid = std::min(kLanes, count_ - c);  // padded lanes write nothing
+    for (std::size_t l = 0; l < valid; ++l) {
+      ContactHistory& out = hist_[i_[c + l]];
+      out.tangential = {h.tangential.x[l], h.tangential.y[l], h.tangential.z[l]};
+      if (rolling) out.rolling = {h.rolling.x[l], h.rolling.y[l], h.rolling.z[l]};
+    }
+    r.force.x.copy_to(fx_ + c, stdx::element_aligned);
+    r.force.y.copy_to(fy_ + c, stdx::element_aligned);
+    r.force.z.copy_to(fz_ + c, stdx::element_aligned);
+    r.torque_i.x.copy_to(tix_ + c, stdx::element_aligned);
+    r.torque_i.y.copy_to(tiy_ + c, stdx::element_aligned);
+    r.torque_i.z.copy_to(tiz_ + c, stdx::element_aligned);
+    r.torque_j.x.copy_to(tjx_ + c, stdx::element_aligned);
+    r.torque_j.y.copy_to(tjy_ + c, stdx::element_aligned);
+    r.torque_j.z.copy_to(tjz_ + c, stdx::element_aligned);
+    const Lanes ratio = g.overlap / b.radius;
+    ratio.copy_to(ratio_ + c, stdx::element_aligned);
+  }
+
+  const Particles& p_;
+  const MaterialTable& materials_;
+  int wall_species_;
+  Vec3 wall_omega_;
+  ContactHistory* hist_;
+  double dt_;
+  std::size_t count_ = 0;
+  // Room for a padded last group.
+  static constexpr std::size_t kRoom = kCapacity + kLanes;
+  std::int32_t i_[kRoom];
+  Vec3 cp_[kRoom];
+  double nx_[kRoom], ny_[kRoom], nz_[kRoom], vx_[kRoom], vy_[kRoom], vz_[kRoom], overlap_[kRoom];
+  double fx_[kRoom], fy_[kRoom], fz_[kRoom];
+  double tix_[kRoom], tiy_[kRoom], tiz_[kRoom];
+  double tjx_[kRoom], tjy_[kRoom], tjz_[kRoom];
+  double ratio_[kRoom];
+};
+
+}  // namespace demix
