@@ -58,9 +58,10 @@ inline Lanes lane_sqrt(const Lanes& v) {
 #if defined(__AVX512F__)
   // The masked form: stdx::sqrt's _mm512_sqrt_pd fills with an undefined
   // vector, which trips GCC 12's -Wuninitialized. Same instruction.
-  if constexpr (kLanes == 8) return Lanes(_mm512_mask_sqrt_pd(__m512d(v), __mmask8(0xff), __m512d(v)));
-#endif
+  return Lanes(_mm512_mask_sqrt_pd(__m512d(v), __mmask8(0xff), __m512d(v)));
+#else
   return stdx::sqrt(v);
+#endif
 }
 inline double lane_abs(double v) { return std::fabs(v); }
 inline Lanes lane_abs(const Lanes& v) { return stdx::abs(v); }
@@ -89,25 +90,25 @@ template <class At>
 }
 #endif
 
+// (Chosen by the preprocessor, not `if constexpr`: the lane count does not
+// depend on At, so clang checks both branches.)
 template <class At>
 [[gnu::always_inline]] inline Vec3T<Lanes> gather_lanes(At at) {
-#if defined(__AVX2__)
-  if constexpr (kLanes == 4) {
-    const Quartet q = load_quartet(at, 0);
-    return {Lanes(q.x), Lanes(q.y), Lanes(q.z)};
-  }
-#endif
 #if defined(__AVX512F__)
-  if constexpr (kLanes == 8) {
-    const Quartet lo = load_quartet(at, 0), hi = load_quartet(at, 4);
-    // Concatenated by a shuffle, not _mm512_insertf64x4, whose undefined
-    // filler trips GCC 12's -Wuninitialized.
-    auto join = [](__m256d a, __m256d b) { return Lanes(__m512d(__builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7))); };
-    return {join(lo.x, hi.x), join(lo.y, hi.y), join(lo.z, hi.z)};
-  }
-#endif
+  static_assert(kLanes == 8);
+  const Quartet lo = load_quartet(at, 0), hi = load_quartet(at, 4);
+  // Concatenated by a shuffle, not _mm512_insertf64x4, whose undefined
+  // filler trips GCC 12's -Wuninitialized.
+  auto join = [](__m256d a, __m256d b) { return Lanes(__m512d(__builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7))); };
+  return {join(lo.x, hi.x), join(lo.y, hi.y), join(lo.z, hi.z)};
+#elif defined(__AVX2__)
+  static_assert(kLanes == 4);
+  const Quartet q = load_quartet(at, 0);
+  return {Lanes(q.x), Lanes(q.y), Lanes(q.z)};
+#else
   return {Lanes([&](auto l) { return at(l)->x; }), Lanes([&](auto l) { return at(l)->y; }),
           Lanes([&](auto l) { return at(l)->z; })};
+#endif
 }
 
 }  // namespace demix

@@ -48,8 +48,7 @@ void sort_by_row(std::vector<std::uint64_t>& pairs, std::size_t rows) {
 }  // namespace
 
 bool NeighborList::needs_rebuild(const Particles& p, int threads) const {
-  if (!valid_ || x_at_build_.size() != p.size()) return true;
-  const double lim2 = 0.25 * skin_ * skin_;
+  if (!covers(p)) return true;
   // In chunks, so that several threads can share the scan; the answer is an
   // OR and does not depend on the split.
   constexpr std::size_t kChunk = 4096;
@@ -59,7 +58,7 @@ bool NeighborList::needs_rebuild(const Particles& p, int threads) const {
   parallel_for(threads, chunks, [&](std::size_t c) {
     const std::size_t end = std::min(p.size(), (c + 1) * kChunk);
     char any = 0;
-    for (std::size_t i = c * kChunk; i < end; ++i) any |= norm2(p.x[i] - x_at_build_[i]) > lim2;
+    for (std::size_t i = c * kChunk; i < end; ++i) any |= moved_too_far(i, p.x[i]);
     moved[c] = any;
   });
   return std::find(moved.begin(), moved.end(), 1) != moved.end();

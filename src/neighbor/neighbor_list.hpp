@@ -36,6 +36,12 @@ class NeighborList {
   // Threads share the search; the list is the same for any number.
   void build(const Particles& p, int threads = 1);
   bool needs_rebuild(const Particles& p, int threads = 1) const;
+  // The same rule in two parts, for a caller that checks positions as it
+  // moves them (the time step's drift: one pass over the positions, not two).
+  // covers: the list was built for these particles; moved_too_far: particle i,
+  // now at x, has moved more than half the skin since the build.
+  bool covers(const Particles& p) const { return valid_ && x_at_build_.size() == p.size(); }
+  bool moved_too_far(std::size_t i, const Vec3& x) const { return norm2(x - x_at_build_[i]) > 0.25 * skin_ * skin_; }
   // Particles were compacted (removed); old_to_new maps slots (-1 = removed).
   // Keeps histories and forces a rebuild.
   void remap(const std::vector<std::int64_t>& old_to_new);

@@ -5,8 +5,9 @@
 // is the second member, by descending first member. A sweep over the rows
 // from last to first produces exactly that order.
 //
-// With several threads the rows are cut into contiguous ranges holding equal
-// numbers of pairs, one per thread, and each thread sweeps its range from last
+// With several threads the rows are cut into contiguous ranges, one per
+// thread, of shares of estimated cost set by each thread's measured speed
+// (range_balance.hpp), and each thread sweeps its range from last
 // to first. A reaction on a particle of the same range is added at once; one on
 // a particle of a higher range (few, since particles are numbered along space)
 // is parked in the thread's list, in sweep order. After the sweep the lists
@@ -40,8 +41,9 @@ void Simulation::particle_forces(double history_dt) {
   // Range boundaries by estimated cost, in units of one pair's distance check:
   // kRowCost per row, and kContactCost for each pair that touched at the last
   // step (its contact law). Both were set by timing each thread's share of the
-  // sweep on the dense bed: with them the two threads' shares agree within 2 %
-  // (with pairs alone, 14 %). Any boundaries give the same results.
+  // sweep on the dense bed (with pairs alone the shares were 14 % apart); the
+  // threads' measured speeds correct what the estimate misses. Any boundaries
+  // give the same results.
   constexpr double kRowCost = 4, kContactCost = 3;
   // Recomputed every 50 steps and after a rebuild: the load changes slowly,
   // and the serial scan would otherwise idle the other threads each step. The

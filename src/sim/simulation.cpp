@@ -134,15 +134,28 @@ void Simulation::step() {
   const std::size_t n = p.size();
   const double half = 0.5 * dt_;
   // Velocity Verlet, first half: v(t+dt/2) = v(t) + dt/2 F(t)/m; x(t+dt) = x(t) + dt v(t+dt/2).
-  parallel_for(n > 4096 ? threads_ : 1, n, [&](std::size_t i) {
-    p.v[i] += p.force[i] * (half / p.mass[i]);
-    p.omega[i] += p.torque[i] * (half / p.inertia[i]);
-    p.x[i] += p.v[i] * dt_;
+  // The drift also applies the neighbour list's rebuild rule to each particle
+  // it moves: one pass over the positions instead of two. The answer is an OR
+  // over contiguous shares, one per thread, so it does not depend on the split.
+  const bool check = nlist_.covers(p);
+  const std::size_t shares = n > 4096 ? static_cast<std::size_t>(std::max(threads_, 1)) : 1;
+  const std::size_t share = (n + shares - 1) / shares;
+  drift_moved_.assign(shares, 0);
+  parallel_for(static_cast<int>(shares), shares, [&](std::size_t s) {
+    const std::size_t end = std::min(n, (s + 1) * share);
+    char moved = 0;
+    for (std::size_t i = s * share; i < end; ++i) {
+      p.v[i] += p.force[i] * (half / p.mass[i]);
+      p.omega[i] += p.torque[i] * (half / p.inertia[i]);
+      p.x[i] += p.v[i] * dt_;
+      moved |= check && nlist_.moved_too_far(i, p.x[i]);
+    }
+    drift_moved_[s] = moved;
   });
   time_ += dt_;
   ++step_;
-  remove_escaped();
-  compute_forces(dt_);
+  remove_escaped();  // if any particle left, the list no longer covers the rest
+  compute_forces(dt_, std::find(drift_moved_.begin(), drift_moved_.end(), 1) != drift_moved_.end());
   // Second half: v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m.
   const std::size_t m = p.size();
   parallel_for(m > 4096 ? threads_ : 1, m, [&](std::size_t i) {
@@ -151,10 +164,11 @@ void Simulation::step() {
   });
 }
 
-void Simulation::compute_forces(double history_dt) {
+void Simulation::compute_forces(double history_dt, std::optional<bool> moved) {
   refresh_wall_poses();
   Particles& p = particles_;
-  if (nlist_.needs_rebuild(p, threads_) || walls_moved_too_far()) {
+  const bool rebuild = moved ? *moved || !nlist_.covers(p) : nlist_.needs_rebuild(p, threads_);
+  if (rebuild || walls_moved_too_far()) {
     nlist_.invalidate();
     if (nlist_.skin() == 0 && p.size() > 0)  // default skin: 0.4 x the smallest radius
       nlist_.set_skin(0.4 * *std::min_element(p.radius.begin(), p.radius.end()));

@@ -113,7 +113,10 @@ class Simulation {
  private:
   // history_dt: the time over which tangential and rolling springs advance
   // (dt inside a step, 0 when forces are only recomputed).
-  void compute_forces(double history_dt);
+  // moved: whether a particle moved more than half the skin since the list
+  // was built, when the caller knows (the step's drift checks it); otherwise
+  // the neighbour list scans the positions.
+  void compute_forces(double history_dt, std::optional<bool> moved = std::nullopt);
   void refresh_wall_poses();
   // Renumber particles along cells of a grid so that neighbours in space are
   // neighbours in memory (see simulation.cpp).
@@ -143,6 +146,7 @@ class Simulation {
   std::vector<std::vector<Parked>> parked_;
   std::vector<std::size_t> bound_;  // row ranges of the threads in the pair loop
   std::uint64_t bound_builds_ = 0;   // list build they were computed for
+  std::vector<char> drift_moved_;     // per thread share of the drift: a particle moved too far
   RangeBalance balance_;              // the threads' shares of the sweep, by their measured speed
   std::vector<std::uint32_t> row_contacts_;  // per row of the pair list: contacts at the last step, to balance threads
   std::vector<std::size_t> range_contacts_;  // per thread range of the pair loop: contacts this step
