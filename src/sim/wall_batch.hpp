@@ -19,7 +19,7 @@ namespace demix {
 
 class WallBatch {
  public:
-  static constexpr std::size_t kCapacity = 256;
+  static constexpr std::size_t kCapacity = 64;
 
   // `history` is the primitive's, indexed by particle.
   WallBatch(const Particles& p, const MaterialTable& materials, int wall_species, Vec3 wall_omega,

@@ -18,8 +18,10 @@ namespace {
 
 // Candidates per chunk of the threaded wall loops. A wall's total force is
 // summed per chunk and then over chunks in order, so it depends on this size
-// but not on the thread count. Small enough that the few thousand candidates
-// of a container's wall are shared by the threads.
+// but not on the thread count. Small enough that the threads share even a
+// short list evenly: a side wall of the dense-bed benchmark has about 700
+// candidates, which chunks of 256 split 2:1 between two threads (64: 6:5, and
+// 5 % more two-thread speed on the dense bed).
 constexpr std::size_t kChunk = WallBatch::kCapacity;
 
 }  // namespace
