@@ -41,7 +41,11 @@ class NeighborList {
   // covers: the list was built for these particles; moved_too_far: particle i,
   // now at x, has moved more than half the skin since the build.
   bool covers(const Particles& p) const { return valid_ && x_at_build_.size() == p.size(); }
-  bool moved_too_far(std::size_t i, const Vec3& x) const { return norm2(x - x_at_build_[i]) > 0.25 * skin_ * skin_; }
+  bool moved_too_far(std::size_t i, const Vec3& x) const { return norm2(x - x_at_build_[i]) > moved_limit2(); }
+  // The rule's parts for a loop the compiler vectorises: the positions at the
+  // build, and the squared distance beyond which a particle moved too far.
+  const Vec3* positions_at_build() const { return x_at_build_.data(); }
+  double moved_limit2() const { return 0.25 * skin_ * skin_; }
   // Particles were compacted (removed); old_to_new maps slots (-1 = removed).
   // Keeps histories and forces a rebuild.
   void remap(const std::vector<std::int64_t>& old_to_new);

@@ -11,7 +11,9 @@
 // A contact's numbers do not depend on its lane or on its batch: the lane code
 // is the scalar code on each lane (core/lanes.hpp), and a partly filled group
 // is padded with copies of its last contact whose results are dropped.
+#include <algorithm>
 #include <cstdint>
+#include <optional>
 
 #include "sim/pair_kernel.hpp"
 
@@ -23,7 +25,15 @@ class PairBatch {
 
   // The history arrays are the neighbour list's, indexed by pair.
   PairBatch(const Particles& p, const MaterialTable& materials, Vec3* tangential, Vec3* rolling, double history_dt)
-      : p_(p), materials_(materials), tangential_(tangential), rolling_(rolling), dt_(history_dt) {}
+      : p_(p), materials_(materials), tangential_(tangential), rolling_(rolling), dt_(history_dt) {
+    // One species: every contact has the same law, broadcast once here rather
+    // than looked up for each group (that lookup was 2.5 % of a dense-bed run).
+    if (materials.count() == 1) {
+      const PairParams* pp[kLanes];
+      std::fill(pp, pp + kLanes, &materials.pair(0, 0));
+      one_law_ = lane_law(pp);
+    }
+  }
 
   // The staging slots, filled by the caller (i, j and the pair's index k into
   // the history) for contacts 0 .. n-1, then declared with set_size(n). Filling
@@ -74,7 +84,8 @@ class PairBatch {
   }
 
   void evaluate_group(std::size_t c) {
-    const LawParams<Lanes> law = law_lanes(c);
+    LawParams<Lanes> looked_up;
+    const LawParams<Lanes>& law = one_law_ ? *one_law_ : (looked_up = law_lanes(c));
     PairBodies<Lanes> b;
     const Vec3T<Lanes> xi = gather(c, p_.x, i_), xj = gather(c, p_.x, j_);
     b.d = xi - xj;
@@ -123,6 +134,7 @@ class PairBatch {
   Vec3* tangential_;
   Vec3* rolling_;
   double dt_;
+  std::optional<LawParams<Lanes>> one_law_;  // set when every contact has the same law
   std::size_t count_ = 0;
   // One slot more than the capacity: the caller writes a candidate before it
   // knows whether it counts.

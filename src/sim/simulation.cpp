@@ -129,6 +129,60 @@ void Simulation::sort_spatially() {
   nlist_.remap(map);
 }
 
+namespace {
+
+// The first half-kick and the drift over particles begin .. end-1, on the
+// doubles of the vectors and with every array and constant a parameter: then
+// the compiler vectorises the loop (a Vec3 copy is an aggregate it does not put
+// into vector registers, and a value reached through a reference or a member
+// is reloaded every iteration). The divisions were the loop's cost. Distinct
+// arrays: __restrict spares run-time overlap checks. With Check, also returns
+// whether a particle moved more than sqrt(limit2) from its place at_build.
+// The second half-kick, the same way.
+void kick(std::size_t begin, std::size_t end, double* __restrict v, double* __restrict omega,
+          const double* __restrict force, const double* __restrict torque, const double* __restrict mass,
+          const double* __restrict inertia, const double half) {
+  for (std::size_t i = begin; i < end; ++i) {
+    const double a = half / mass[i], b = half / inertia[i];
+    const std::size_t c = 3 * i;
+    v[c] += force[c] * a;
+    v[c + 1] += force[c + 1] * a;
+    v[c + 2] += force[c + 2] * a;
+    omega[c] += torque[c] * b;
+    omega[c + 1] += torque[c + 1] * b;
+    omega[c + 2] += torque[c + 2] * b;
+  }
+}
+
+template <bool Check>
+int kick_drift(std::size_t begin, std::size_t end, double* __restrict x, double* __restrict v,
+               double* __restrict omega, const double* __restrict force, const double* __restrict torque,
+               const double* __restrict mass, const double* __restrict inertia, const double half, const double dt,
+               const double* __restrict at_build, const double limit2) {
+  int moved = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double a = half / mass[i], b = half / inertia[i];
+    const std::size_t c = 3 * i;
+    v[c] += force[c] * a;
+    v[c + 1] += force[c + 1] * a;
+    v[c + 2] += force[c + 2] * a;
+    omega[c] += torque[c] * b;
+    omega[c + 1] += torque[c + 1] * b;
+    omega[c + 2] += torque[c + 2] * b;
+    x[c] += v[c] * dt;
+    x[c + 1] += v[c + 1] * dt;
+    x[c + 2] += v[c + 2] * dt;
+    if constexpr (Check) {
+      const double dx = x[c] - at_build[c], dy = x[c + 1] - at_build[c + 1], dz = x[c + 2] - at_build[c + 2];
+      moved |= dx * dx + dy * dy + dz * dz > limit2;
+    }
+  }
+  return moved;
+}
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "kick_drift walks the vectors' doubles");
+
+}  // namespace
+
 void Simulation::step() {
   Particles& p = particles_;
   const std::size_t n = p.size();
@@ -143,14 +197,11 @@ void Simulation::step() {
   drift_moved_.assign(shares, 0);
   parallel_for(static_cast<int>(shares), shares, [&](std::size_t s) {
     const std::size_t end = std::min(n, (s + 1) * share);
-    char moved = 0;
-    for (std::size_t i = s * share; i < end; ++i) {
-      p.v[i] += p.force[i] * (half / p.mass[i]);
-      p.omega[i] += p.torque[i] * (half / p.inertia[i]);
-      p.x[i] += p.v[i] * dt_;
-      moved |= check && nlist_.moved_too_far(i, p.x[i]);
-    }
-    drift_moved_[s] = moved;
+    const auto run = check ? kick_drift<true> : kick_drift<false>;
+    const int moved = run(s * share, end, &p.x.data()->x, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
+                          &p.torque.data()->x, p.mass.data(), p.inertia.data(), half, dt_,
+                          check ? &nlist_.positions_at_build()->x : nullptr, nlist_.moved_limit2());
+    drift_moved_[s] = static_cast<char>(moved);
   });
   time_ += dt_;
   ++step_;
@@ -158,9 +209,11 @@ void Simulation::step() {
   compute_forces(dt_, std::find(drift_moved_.begin(), drift_moved_.end(), 1) != drift_moved_.end());
   // Second half: v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m.
   const std::size_t m = p.size();
-  parallel_for(m > 4096 ? threads_ : 1, m, [&](std::size_t i) {
-    p.v[i] += p.force[i] * (half / p.mass[i]);
-    p.omega[i] += p.torque[i] * (half / p.inertia[i]);
+  const std::size_t kick_shares = m > 4096 ? static_cast<std::size_t>(std::max(threads_, 1)) : 1;
+  const std::size_t kick_share = (m + kick_shares - 1) / kick_shares;
+  parallel_for(static_cast<int>(kick_shares), kick_shares, [&](std::size_t s) {
+    kick(s * kick_share, std::min(m, (s + 1) * kick_share), &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
+         &p.torque.data()->x, p.mass.data(), p.inertia.data(), half);
   });
 }
 
