@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "sim/lane_results.hpp"
 #include "sim/pair_kernel.hpp"
 
 namespace demix {
@@ -60,10 +61,11 @@ class PairBatch {
 
   std::int32_t i(std::size_t c) const { return i_[c]; }
   std::int32_t j(std::size_t c) const { return j_[c]; }
-  Vec3 force(std::size_t c) const { return {fx_[c], fy_[c], fz_[c]}; }
-  Vec3 torque_i(std::size_t c) const { return {tix_[c], tiy_[c], tiz_[c]}; }
-  Vec3 torque_j(std::size_t c) const { return {tjx_[c], tjy_[c], tjz_[c]}; }
-  double overlap_ratio(std::size_t c) const { return ratio_[c]; }
+  Vec3 force(std::size_t c) const { return out_.force(c); }
+  Vec3 torque_i(std::size_t c) const { return out_.torque_i(c); }
+  Vec3 torque_j(std::size_t c) const { return out_.torque_j(c); }
+  // The largest overlap / smaller radius over every contact evaluated so far.
+  double max_overlap_ratio() const { return out_.max_overlap_ratio(); }
 
  private:
   template <class Get>
@@ -117,16 +119,7 @@ class PairBatch {
       tangential_[k_[c + l]] = {h.tangential.x[l], h.tangential.y[l], h.tangential.z[l]};
       if (rolling) rolling_[k_[c + l]] = {h.rolling.x[l], h.rolling.y[l], h.rolling.z[l]};
     }
-    r.force.x.copy_to(fx_ + c, stdx::element_aligned);
-    r.force.y.copy_to(fy_ + c, stdx::element_aligned);
-    r.force.z.copy_to(fz_ + c, stdx::element_aligned);
-    r.torque_i.x.copy_to(tix_ + c, stdx::element_aligned);
-    r.torque_i.y.copy_to(tiy_ + c, stdx::element_aligned);
-    r.torque_i.z.copy_to(tiz_ + c, stdx::element_aligned);
-    r.torque_j.x.copy_to(tjx_ + c, stdx::element_aligned);
-    r.torque_j.y.copy_to(tjy_ + c, stdx::element_aligned);
-    r.torque_j.z.copy_to(tjz_ + c, stdx::element_aligned);
-    ratio.copy_to(ratio_ + c, stdx::element_aligned);
+    out_.store(c, r, ratio);
   }
 
   const Particles& p_;
@@ -139,10 +132,7 @@ class PairBatch {
   // One slot more than the capacity: the caller writes a candidate before it
   // knows whether it counts.
   std::int32_t i_[kCapacity + 1], j_[kCapacity + 1], k_[kCapacity + 1];
-  double fx_[kCapacity], fy_[kCapacity], fz_[kCapacity];
-  double tix_[kCapacity], tiy_[kCapacity], tiz_[kCapacity];
-  double tjx_[kCapacity], tjy_[kCapacity], tjz_[kCapacity];
-  double ratio_[kCapacity];
+  LaneResults<kCapacity> out_;
 };
 
 }  // namespace demix

@@ -85,14 +85,11 @@ void Simulation::particle_forces(double history_dt) {
     auto& parked = parked_[t];
     parked.clear();
     const std::size_t lo = bound[t], hi = bound[t + 1];
-    // Each particle starts at its weight; the range's own particles first, as
-    // nothing adds to them before this thread does.
-    for (std::size_t i = lo; i < hi; ++i) {
-      p.force[i] = gravity_ * p.mass[i];
-      p.torque[i] = {};
-    }
     std::size_t count = 0;
-    double ratio_max = 0;
+    Vec3* force = p.force.data();
+    Vec3* torque = p.torque.data();
+    const double* mass = p.mass.data();
+    const Vec3 gravity = gravity_;
     PairBatch batch(p, materials_, tangential, rolling, history_dt);
     auto apply = [&](std::size_t staged) {
       batch.set_size(staged);
@@ -100,15 +97,14 @@ void Simulation::particle_forces(double history_dt) {
       for (std::size_t c = 0; c < staged; ++c) {
         const auto i = static_cast<std::size_t>(batch.i(c)), j = static_cast<std::size_t>(batch.j(c));
         const Vec3 f = batch.force(c);
-        p.force[i] += f;
-        p.torque[i] += batch.torque_i(c);
+        force[i] += f;
+        torque[i] += batch.torque_i(c);
         if (j < hi) {
-          p.force[j] -= f;
-          p.torque[j] += batch.torque_j(c);
+          force[j] -= f;
+          torque[j] += batch.torque_j(c);
         } else {
           parked.push_back({static_cast<std::int32_t>(j), f, batch.torque_j(c)});
         }
-        ratio_max = std::max(ratio_max, batch.overlap_ratio(c));
       }
       count += staged;
     };
@@ -125,6 +121,11 @@ void Simulation::particle_forces(double history_dt) {
     std::size_t staged = 0;
     std::uint32_t* row_contacts = row_contacts_.data();
     for (std::size_t i = hi; i-- > lo;) {
+      // Particle i starts at its weight here, as its row begins: nothing is
+      // added to it before (rows above i touch only particles above i), and
+      // its first addition, from its own row, then finds it in cache.
+      force[i] = gravity * mass[i];
+      torque[i] = {};
       const Vec3 xi = x[i];
       const double ri = radius[i];
       std::uint32_t in_row = 0;
@@ -153,7 +154,7 @@ void Simulation::particle_forces(double history_dt) {
     }
     apply(staged);
     contacts[t] = count;
-    max_ratio[t] = ratio_max;
+    max_ratio[t] = batch.max_overlap_ratio();
     if (ranges > 1)
       balance_.record(static_cast<int>(t), std::chrono::duration<double>(RangeBalance::Clock::now() - start).count());
   });

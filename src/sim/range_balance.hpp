@@ -37,7 +37,7 @@ class RangeBalance {
     for (double s : seconds_) total += s;
     const bool timed = std::all_of(seconds_.begin(), seconds_.end(), [](double s) { return s > 0; });
     if (timed && total > 0) {
-      std::vector<double> speed(shares_.size());
+      std::vector<double>& speed = seconds_;  // reused in place: no allocation in the time step
       double sum = 0;
       for (std::size_t t = 0; t < shares_.size(); ++t) sum += speed[t] = shares_[t] / seconds_[t];
       const double floor = 0.1 / shares_.size();  // never starve a range

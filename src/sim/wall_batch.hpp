@@ -10,9 +10,12 @@
 // are those of the one-contact path, wall_geometry and evaluate_contact, to the
 // last bit: the same source on each lane, and a partly filled group is padded
 // with copies of its last contact whose results are dropped.
+#include <algorithm>
 #include <cstdint>
+#include <optional>
 
 #include "sim/pair_kernel.hpp"
+#include "sim/lane_results.hpp"
 #include "sim/wall_contact.hpp"
 
 namespace demix {
@@ -25,7 +28,13 @@ class WallBatch {
   WallBatch(const Particles& p, const MaterialTable& materials, int wall_species, Vec3 wall_omega,
             ContactHistory* history, double history_dt)
       : p_(p), materials_(materials), wall_species_(wall_species), wall_omega_(wall_omega), hist_(history),
-        dt_(history_dt) {}
+        dt_(history_dt) {
+    if (materials.count() == 1) {  // one species: one law, broadcast once (as in PairBatch)
+      const PairParams* pp[kLanes];
+      std::fill(pp, pp + kLanes, &materials.pair(0, wall_species));
+      one_law_ = lane_law(pp);
+    }
+  }
 
   bool full() const { return count_ == kCapacity; }
   std::size_t size() const { return count_; }
@@ -57,10 +66,11 @@ class WallBatch {
 
   std::int32_t i(std::size_t c) const { return i_[c]; }
   Vec3 contact_point(std::size_t c) const { return cp_[c]; }
-  Vec3 force(std::size_t c) const { return {fx_[c], fy_[c], fz_[c]}; }
-  Vec3 torque_i(std::size_t c) const { return {tix_[c], tiy_[c], tiz_[c]}; }
-  Vec3 torque_j(std::size_t c) const { return {tjx_[c], tjy_[c], tjz_[c]}; }
-  double overlap_ratio(std::size_t c) const { return ratio_[c]; }
+  Vec3 force(std::size_t c) const { return out_.force(c); }
+  Vec3 torque_i(std::size_t c) const { return out_.torque_i(c); }
+  Vec3 torque_j(std::size_t c) const { return out_.torque_j(c); }
+  // The largest overlap / radius over every contact evaluated so far.
+  double max_overlap_ratio() const { return out_.max_overlap_ratio(); }
 
  private:
   Lanes load(const double* a, std::size_t c) const { return Lanes(a + c, stdx::element_aligned); }
@@ -71,10 +81,15 @@ class WallBatch {
     return gather_lanes([&](std::size_t l) { return &a[i_[c + l]]; });
   }
 
-  void evaluate_group(std::size_t c) {
+  LawParams<Lanes> law_lanes(std::size_t c) const {
     const PairParams* pp[kLanes];
     for (std::size_t l = 0; l < kLanes; ++l) pp[l] = &materials_.pair(p_.species[i_[c + l]], wall_species_);
-    const LawParams<Lanes> law = lane_law(pp);
+    return lane_law(pp);
+  }
+
+  void evaluate_group(std::size_t c) {
+    LawParams<Lanes> looked_up;
+    const LawParams<Lanes>& law = one_law_ ? *one_law_ : (looked_up = law_lanes(c));
     WallBodies<Lanes> b;
     b.normal = {load(nx_, c), load(ny_, c), load(nz_, c)};
     b.wall_velocity = {load(vx_, c), load(vy_, c), load(vz_, c)};
@@ -99,17 +114,7 @@ class WallBatch {
       out.tangential = {h.tangential.x[l], h.tangential.y[l], h.tangential.z[l]};
       if (rolling) out.rolling = {h.rolling.x[l], h.rolling.y[l], h.rolling.z[l]};
     }
-    r.force.x.copy_to(fx_ + c, stdx::element_aligned);
-    r.force.y.copy_to(fy_ + c, stdx::element_aligned);
-    r.force.z.copy_to(fz_ + c, stdx::element_aligned);
-    r.torque_i.x.copy_to(tix_ + c, stdx::element_aligned);
-    r.torque_i.y.copy_to(tiy_ + c, stdx::element_aligned);
-    r.torque_i.z.copy_to(tiz_ + c, stdx::element_aligned);
-    r.torque_j.x.copy_to(tjx_ + c, stdx::element_aligned);
-    r.torque_j.y.copy_to(tjy_ + c, stdx::element_aligned);
-    r.torque_j.z.copy_to(tjz_ + c, stdx::element_aligned);
-    const Lanes ratio = g.overlap / b.radius;
-    ratio.copy_to(ratio_ + c, stdx::element_aligned);
+    out_.store(c, r, g.overlap / b.radius);
   }
 
   const Particles& p_;
@@ -118,16 +123,14 @@ class WallBatch {
   Vec3 wall_omega_;
   ContactHistory* hist_;
   double dt_;
+  std::optional<LawParams<Lanes>> one_law_;  // set when every contact has the same law
   std::size_t count_ = 0;
   // Room for a padded last group.
   static constexpr std::size_t kRoom = kCapacity + kLanes;
   std::int32_t i_[kRoom];
   Vec3 cp_[kRoom];
   double nx_[kRoom], ny_[kRoom], nz_[kRoom], vx_[kRoom], vy_[kRoom], vz_[kRoom], overlap_[kRoom];
-  double fx_[kRoom], fy_[kRoom], fz_[kRoom];
-  double tix_[kRoom], tiy_[kRoom], tiz_[kRoom];
-  double tjx_[kRoom], tjy_[kRoom], tjz_[kRoom];
-  double ratio_[kRoom];
+  LaneResults<kRoom> out_;
 };
 
 }  // namespace demix

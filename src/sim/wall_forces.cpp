@@ -147,7 +147,6 @@ void Simulation::wall_forces(double history_dt) {
         // Summed in locals and stored once: neighbouring chunks' entries share
         // cache lines, and threads writing them per contact would fight over them.
         Vec3 force, torque;
-        double ratio_max = 0;
         // Touching candidates are staged in the chunk's order and their law
         // evaluated on SIMD lanes (wall_batch.hpp), then added in that order.
         WallBatch batch(p, materials_, wall.species, wall.pose.angular_velocity, hist.data(), history_dt);
@@ -174,13 +173,12 @@ void Simulation::wall_forces(double history_dt) {
           p.torque[i] += batch.torque_i(b);
           force -= f;
           torque += cross(batch.contact_point(b) - view.ref, -f) + batch.torque_j(b);
-          ratio_max = std::max(ratio_max, batch.overlap_ratio(b));
         }
         const std::size_t touching_count = batch.size();
         chunk_wall_force_[c] = force;
         chunk_wall_torque_[c] = torque;
         chunk_contacts_[c] = touching_count;
-        chunk_max_ratio_[c] = ratio_max;
+        chunk_max_ratio_[c] = batch.max_overlap_ratio();
       });
       for (std::size_t c = 0; c < chunks; ++c) {
         wall.force += chunk_wall_force_[c];
