@@ -111,4 +111,38 @@ template <class At>
 #endif
 }
 
+// The inverse of gather_lanes: lanes 0 .. count-1 of v written to *at(0),
+// ..., *at(count - 1). Transposed in registers, four lanes at a time, and each
+// vector written as two doubles plus one: a third of the instructions of
+// writing every element from memory.
+template <class At>
+[[gnu::always_inline]] inline void scatter_lanes(const Vec3T<Lanes>& v, At at, std::size_t count) {
+#if defined(__AVX2__)
+  auto quartet = [&](__m256d x, __m256d y, __m256d z, std::size_t first) {
+    const __m256d xy02 = _mm256_unpacklo_pd(x, y), xy13 = _mm256_unpackhi_pd(x, y);
+    const __m256d zz02 = _mm256_unpacklo_pd(z, z), zz13 = _mm256_unpackhi_pd(z, z);
+    const __m256d q[4] = {_mm256_permute2f128_pd(xy02, zz02, 0x20), _mm256_permute2f128_pd(xy13, zz13, 0x20),
+                          _mm256_permute2f128_pd(xy02, zz02, 0x31), _mm256_permute2f128_pd(xy13, zz13, 0x31)};
+    for (std::size_t l = 0; l < 4 && first + l < count; ++l) {
+      double* out = &at(first + l)->x;
+      _mm_storeu_pd(out, _mm256_castpd256_pd128(q[l]));
+      _mm_store_sd(out + 2, _mm256_extractf128_pd(q[l], 1));
+    }
+  };
+#endif
+#if defined(__AVX512F__)
+  // Halves by a shuffle, not _mm512_extractf64x4_pd, whose undefined filler
+  // trips GCC 12's -Wuninitialized.
+  const __m512d x = __m512d(v.x), y = __m512d(v.y), z = __m512d(v.z);
+  auto low = [](__m512d a) { return __m256d(__builtin_shufflevector(a, a, 0, 1, 2, 3)); };
+  auto high = [](__m512d a) { return __m256d(__builtin_shufflevector(a, a, 4, 5, 6, 7)); };
+  quartet(low(x), low(y), low(z), 0);
+  if (count > 4) quartet(high(x), high(y), high(z), 4);
+#elif defined(__AVX2__)
+  quartet(__m256d(v.x), __m256d(v.y), __m256d(v.z), 0);
+#else
+  for (std::size_t l = 0; l < count; ++l) *at(l) = {v.x[l], v.y[l], v.z[l]};
+#endif
+}
+
 }  // namespace demix

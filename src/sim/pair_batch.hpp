@@ -115,10 +115,8 @@ class PairBatch {
     const ContactResultT<Lanes> r = evaluate_contact(law, g, h, dt_);
 
     const std::size_t valid = std::min(kLanes, count_ - c);  // padded lanes write nothing
-    for (std::size_t l = 0; l < valid; ++l) {
-      tangential_[k_[c + l]] = {h.tangential.x[l], h.tangential.y[l], h.tangential.z[l]};
-      if (rolling) rolling_[k_[c + l]] = {h.rolling.x[l], h.rolling.y[l], h.rolling.z[l]};
-    }
+    scatter_lanes(h.tangential, [&](std::size_t l) { return &tangential_[k_[c + l]]; }, valid);
+    if (rolling) scatter_lanes(h.rolling, [&](std::size_t l) { return &rolling_[k_[c + l]]; }, valid);
     out_.store(c, r, ratio);
   }
 

@@ -109,11 +109,8 @@ class WallBatch {
     const ContactResultT<Lanes> r = evaluate_contact(law, g, h, dt_);
 
     const std::size_t valid = std::min(kLanes, count_ - c);  // padded lanes write nothing
-    for (std::size_t l = 0; l < valid; ++l) {
-      ContactHistory& out = hist_[i_[c + l]];
-      out.tangential = {h.tangential.x[l], h.tangential.y[l], h.tangential.z[l]};
-      if (rolling) out.rolling = {h.rolling.x[l], h.rolling.y[l], h.rolling.z[l]};
-    }
+    scatter_lanes(h.tangential, [&](std::size_t l) { return &hist_[i_[c + l]].tangential; }, valid);
+    if (rolling) scatter_lanes(h.rolling, [&](std::size_t l) { return &hist_[i_[c + l]].rolling; }, valid);
     out_.store(c, r, g.overlap / b.radius);
   }
 
