@@ -2,6 +2,7 @@
 // The results of a batch of contacts evaluated on SIMD lanes (PairBatch,
 // WallBatch): each group's force and torques stored lane by lane, to be added
 // to the bodies afterwards in staging order, and the largest overlap ratio.
+#include <algorithm>
 #include <cstddef>
 
 #include "contact/contact_geometry.hpp"
@@ -12,8 +13,9 @@ namespace demix {
 template <std::size_t N>
 class LaneResults {
  public:
-  // Stores group c .. c + kLanes - 1 (c a multiple of kLanes).
-  void store(std::size_t c, const ContactResultT<Lanes>& r, const Lanes& overlap_ratio) {
+  // Stores group c .. c + kLanes - 1 (c a multiple of kLanes), with each
+  // contact's overlap and the radius its overlap ratio refers to (positive).
+  void store(std::size_t c, const ContactResultT<Lanes>& r, const Lanes& overlap, const Lanes& radius) {
     r.force.x.copy_to(fx_ + c, stdx::element_aligned);
     r.force.y.copy_to(fy_ + c, stdx::element_aligned);
     r.force.z.copy_to(fz_ + c, stdx::element_aligned);
@@ -23,8 +25,13 @@ class LaneResults {
     r.torque_j.x.copy_to(tjx_ + c, stdx::element_aligned);
     r.torque_j.y.copy_to(tjy_ + c, stdx::element_aligned);
     r.torque_j.z.copy_to(tjz_ + c, stdx::element_aligned);
-    // A padded lane repeats a real contact, so it cannot raise the maximum.
-    ratio_max_ = select(ratio_max_ < overlap_ratio, overlap_ratio, ratio_max_);
+    // Each lane keeps its contact of largest overlap / radius, compared without
+    // dividing (a / b > c / d as a d > c b, radii being positive): a division
+    // per group of contacts was a sixth of the law's divisions. A padded lane
+    // repeats a real contact, so it cannot raise the maximum.
+    const LaneMask larger = overlap * best_radius_ > best_overlap_ * radius;
+    best_overlap_ = select(larger, overlap, best_overlap_);
+    best_radius_ = select(larger, radius, best_radius_);
   }
 
   Vec3 force(std::size_t c) const { return {fx_[c], fy_[c], fz_[c]}; }
@@ -33,7 +40,7 @@ class LaneResults {
   // The largest overlap / smaller radius of every contact stored so far.
   double max_overlap_ratio() const {
     double m = 0;
-    for (std::size_t l = 0; l < kLanes; ++l) m = std::max(m, double(ratio_max_[l]));
+    for (std::size_t l = 0; l < kLanes; ++l) m = std::max(m, double(best_overlap_[l]) / double(best_radius_[l]));
     return m;
   }
 
@@ -41,7 +48,7 @@ class LaneResults {
   double fx_[N], fy_[N], fz_[N];
   double tix_[N], tiy_[N], tiz_[N];
   double tjx_[N], tjy_[N], tjz_[N];
-  Lanes ratio_max_ = 0.0;
+  Lanes best_overlap_ = 0.0, best_radius_ = 1.0;
 };
 
 }  // namespace demix

@@ -104,8 +104,8 @@ class PairBatch {
     b.vj = gather(c, p_.v, j_);
     b.wi = gather(c, p_.omega, i_);
     b.wj = gather(c, p_.omega, j_);
-    Lanes ratio;
-    const ContactGeometryT<Lanes> g = pair_geometry(b, law.rolling_epsd, ratio);
+    Lanes smaller_radius;
+    const ContactGeometryT<Lanes> g = pair_geometry(b, law.rolling_epsd, smaller_radius);
 
     ContactHistoryT<Lanes> h;
     auto hist = [&](const Vec3* part) { return gather_lanes([&](std::size_t l) { return &part[k_[c + l]]; }); };
@@ -117,7 +117,7 @@ class PairBatch {
     const std::size_t valid = std::min(kLanes, count_ - c);  // padded lanes write nothing
     scatter_lanes(h.tangential, [&](std::size_t l) { return &tangential_[k_[c + l]]; }, valid);
     if (rolling) scatter_lanes(h.rolling, [&](std::size_t l) { return &rolling_[k_[c + l]]; }, valid);
-    out_.store(c, r, ratio);
+    out_.store(c, r, g.overlap, smaller_radius);
   }
 
   const Particles& p_;

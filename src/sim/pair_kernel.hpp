@@ -23,7 +23,7 @@ struct PairBodies {
 
 template <class T>
 [[gnu::always_inline]] inline ContactGeometryT<T> pair_geometry(const PairBodies<T>& b, const Mask<T>& needs_roll_inertia,
-                                                                T& overlap_ratio) {
+                                                                T& smaller_radius) {
   const T rsum = b.ri + b.rj;
   const T dist = lane_sqrt(b.dist2);
   ContactGeometryT<T> g;
@@ -46,7 +46,7 @@ template <class T>
   // Contact-point velocities: v_i + w_i x (-arm_i n) minus v_j + w_j x (arm_j n).
   g.v_rel = b.vi - b.vj - cross(b.wi * g.arm_i + b.wj * g.arm_j, g.normal);
   g.omega_rel = b.wi - b.wj;
-  overlap_ratio = g.overlap / lane_min(b.ri, b.rj);
+  smaller_radius = lane_min(b.ri, b.rj);  // the overlap ratio's reference
   return g;
 }
 
@@ -103,7 +103,9 @@ inline LawParams<Lanes> lane_law(const PairParams* const (&pp)[kLanes]) {
   const LawParams<double> params = law_params(materials.pair(p.species[i], p.species[j]));
   const PairBodies<double> b{d,          dist2,      p.radius[i], p.radius[j], p.mass[i], p.mass[j], p.inertia[i],
                              p.inertia[j], p.v[i], p.v[j],      p.omega[i],  p.omega[j]};
-  const ContactGeometry g = pair_geometry(b, params.rolling_epsd, overlap_ratio);
+  double smaller_radius;
+  const ContactGeometry g = pair_geometry(b, params.rolling_epsd, smaller_radius);
+  overlap_ratio = g.overlap / smaller_radius;
   out = evaluate_contact(params, g, hist, history_dt);
   return true;
 }

@@ -111,7 +111,7 @@ class WallBatch {
     const std::size_t valid = std::min(kLanes, count_ - c);  // padded lanes write nothing
     scatter_lanes(h.tangential, [&](std::size_t l) { return &hist_[i_[c + l]].tangential; }, valid);
     if (rolling) scatter_lanes(h.rolling, [&](std::size_t l) { return &hist_[i_[c + l]].rolling; }, valid);
-    out_.store(c, r, g.overlap / b.radius);
+    out_.store(c, r, g.overlap, b.radius);
   }
 
   const Particles& p_;
