@@ -7,9 +7,9 @@ they simulate the same thing.
 
 With --rounds N every code runs N times, the codes taking turns (demix 1
 thread, demix 2 threads, LIGGGHTS, LAMMPS, then again), and the table shows
-each code's median with the lowest and highest rate of its rounds: this
-machine's speed drifts within minutes, and turns spread the drift over all
-codes alike.
+each code's median with the lowest and highest rate of its rounds, and
+demix's ratio to LIGGGHTS round by round: this machine's speed drifts within
+minutes, and turns spread the drift over all codes alike.
 
 usage: compare.py DEMIX_BINARY SHARED_BENCH_DIR WORK_DIR [--quick] [--threads 1,2] [--rounds N]"""
 import argparse
@@ -153,6 +153,16 @@ def main():
         for name, r in results:
             (s0, s1), (d0, d1) = r["spread"]["settle"], r["spread"]["dense"]
             print(f"  {name:<24} settle {s0:.3g} to {s1:.3g}, dense {d0:.3g} to {d1:.3g}")
+        # The codes of one round ran minutes apart, so a round's ratio is the
+        # least touched by the machine's drift.
+        peer = runs.get("LIGGGHTS 3.8 (1 core)")
+        if peer:
+            print("\neach round's ratio to LIGGGHTS's run of the same round, settle / dense:")
+            for name, r in runs.items():
+                if name.startswith("demix"):
+                    pairs = ", ".join(f"{x['settle'] / y['settle']:.2f} / {x['dense'] / y['dense']:.2f}"
+                                      for x, y in zip(r, peer))
+                    print(f"  {name:<24} {pairs}")
 
 
 if __name__ == "__main__":
