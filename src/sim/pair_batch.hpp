@@ -29,11 +29,7 @@ class PairBatch {
       : p_(p), materials_(materials), tangential_(tangential), rolling_(rolling), dt_(history_dt) {
     // One species: every contact has the same law, broadcast once here rather
     // than looked up for each group (that lookup was 2.5 % of a dense-bed run).
-    if (materials.count() == 1) {
-      const PairParams* pp[kLanes];
-      std::fill(pp, pp + kLanes, &materials.pair(0, 0));
-      one_law_ = lane_law(pp);
-    }
+    if (materials.count() == 1) one_law_ = lane_law(materials.pair(0, 0));
   }
 
   // The staging slots, filled by the caller (i, j and the pair's index k into

@@ -85,6 +85,13 @@ inline LawParams<Lanes> lane_law(const PairParams* const (&pp)[kLanes]) {
           field(&PairParams::log_e)};
 }
 
+// One law on every lane (every contact of the batch has pair parameters p).
+inline LawParams<Lanes> lane_law(const PairParams& p) {
+  const PairParams* pp[kLanes];
+  std::fill(pp, pp + kLanes, &p);
+  return lane_law(pp);
+}
+
 // Returns false, and forgets the pair's history, when i and j do not touch.
 [[gnu::always_inline]] inline bool pair_contact(const Particles& p, const MaterialTable& materials, std::size_t i,
                                                 std::size_t j, ContactHistory& hist, std::uint8_t& touching,

@@ -131,34 +131,20 @@ void Simulation::sort_spatially() {
 
 namespace {
 
-// The first half-kick and the drift over particles begin .. end-1, on the
-// doubles of the vectors and with every array and constant a parameter: then
-// the compiler vectorises the loop (a Vec3 copy is an aggregate it does not put
-// into vector registers, and a value reached through a reference or a member
-// is reloaded every iteration). The divisions were the loop's cost. Distinct
-// arrays: __restrict spares run-time overlap checks. With Check, also returns
-// whether a particle moved more than sqrt(limit2) from its place at_build.
-// The second half-kick, the same way.
-void kick(std::size_t begin, std::size_t end, double* __restrict v, double* __restrict omega,
-          const double* __restrict force, const double* __restrict torque, const double* __restrict mass,
-          const double* __restrict inertia, const double half) {
-  for (std::size_t i = begin; i < end; ++i) {
-    const double a = half / mass[i], b = half / inertia[i];
-    const std::size_t c = 3 * i;
-    v[c] += force[c] * a;
-    v[c + 1] += force[c + 1] * a;
-    v[c + 2] += force[c + 2] * a;
-    omega[c] += torque[c] * b;
-    omega[c + 1] += torque[c + 1] * b;
-    omega[c + 2] += torque[c + 2] * b;
-  }
-}
-
-template <bool Check>
-int kick_drift(std::size_t begin, std::size_t end, double* __restrict x, double* __restrict v,
-               double* __restrict omega, const double* __restrict force, const double* __restrict torque,
-               const double* __restrict mass, const double* __restrict inertia, const double half, const double dt,
-               const double* __restrict at_build, const double limit2) {
+// A half-kick over particles begin .. end-1 and, with Drift, the drift after
+// it; on the doubles of the vectors and with every array and constant a
+// parameter: then the compiler vectorises the loop (a Vec3 copy is an
+// aggregate it does not put into vector registers, and a value reached through
+// a reference or a member is reloaded every iteration). The divisions were the
+// loop's cost. Distinct arrays: __restrict spares run-time overlap checks.
+// With Check, also returns whether a particle moved more than sqrt(limit2)
+// from its place at_build.
+template <bool Drift, bool Check>
+int kick(std::size_t begin, std::size_t end, double* __restrict x, double* __restrict v, double* __restrict omega,
+         const double* __restrict force, const double* __restrict torque, const double* __restrict mass,
+         const double* __restrict inertia, const double half, const double dt, const double* __restrict at_build,
+         const double limit2) {
+  static_assert(Drift || !Check, "the rule is checked on drifted positions");
   int moved = 0;
   for (std::size_t i = begin; i < end; ++i) {
     const double a = half / mass[i], b = half / inertia[i];
@@ -169,9 +155,11 @@ int kick_drift(std::size_t begin, std::size_t end, double* __restrict x, double*
     omega[c] += torque[c] * b;
     omega[c + 1] += torque[c + 1] * b;
     omega[c + 2] += torque[c + 2] * b;
-    x[c] += v[c] * dt;
-    x[c + 1] += v[c + 1] * dt;
-    x[c + 2] += v[c + 2] * dt;
+    if constexpr (Drift) {
+      x[c] += v[c] * dt;
+      x[c + 1] += v[c + 1] * dt;
+      x[c + 2] += v[c + 2] * dt;
+    }
     if constexpr (Check) {
       const double dx = x[c] - at_build[c], dy = x[c + 1] - at_build[c + 1], dz = x[c + 2] - at_build[c + 2];
       moved |= dx * dx + dy * dy + dz * dz > limit2;
@@ -179,7 +167,7 @@ int kick_drift(std::size_t begin, std::size_t end, double* __restrict x, double*
   }
   return moved;
 }
-static_assert(sizeof(Vec3) == 3 * sizeof(double), "kick_drift walks the vectors' doubles");
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "kick walks the vectors' doubles");
 
 }  // namespace
 
@@ -197,7 +185,7 @@ void Simulation::step() {
   drift_moved_.assign(shares, 0);
   parallel_for(static_cast<int>(shares), shares, [&](std::size_t s) {
     const std::size_t end = std::min(n, (s + 1) * share);
-    const auto run = check ? kick_drift<true> : kick_drift<false>;
+    const auto run = check ? kick<true, true> : kick<true, false>;
     const int moved = run(s * share, end, &p.x.data()->x, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
                           &p.torque.data()->x, p.mass.data(), p.inertia.data(), half, dt_,
                           check ? &nlist_.positions_at_build()->x : nullptr, nlist_.moved_limit2());
@@ -212,8 +200,8 @@ void Simulation::step() {
   const std::size_t kick_shares = m > 4096 ? static_cast<std::size_t>(std::max(threads_, 1)) : 1;
   const std::size_t kick_share = (m + kick_shares - 1) / kick_shares;
   parallel_for(static_cast<int>(kick_shares), kick_shares, [&](std::size_t s) {
-    kick(s * kick_share, std::min(m, (s + 1) * kick_share), &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
-         &p.torque.data()->x, p.mass.data(), p.inertia.data(), half);
+    kick<false, false>(s * kick_share, std::min(m, (s + 1) * kick_share), nullptr, &p.v.data()->x, &p.omega.data()->x,
+                       &p.force.data()->x, &p.torque.data()->x, p.mass.data(), p.inertia.data(), half, dt_, nullptr, 0);
   });
 }
 

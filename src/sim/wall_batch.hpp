@@ -14,8 +14,8 @@
 #include <cstdint>
 #include <optional>
 
-#include "sim/pair_kernel.hpp"
 #include "sim/lane_results.hpp"
+#include "sim/pair_kernel.hpp"
 #include "sim/wall_contact.hpp"
 
 namespace demix {
@@ -29,11 +29,8 @@ class WallBatch {
             ContactHistory* history, double history_dt)
       : p_(p), materials_(materials), wall_species_(wall_species), wall_omega_(wall_omega), hist_(history),
         dt_(history_dt) {
-    if (materials.count() == 1) {  // one species: one law, broadcast once (as in PairBatch)
-      const PairParams* pp[kLanes];
-      std::fill(pp, pp + kLanes, &materials.pair(0, wall_species));
-      one_law_ = lane_law(pp);
-    }
+    // One species: one law, broadcast once (as in PairBatch).
+    if (materials.count() == 1) one_law_ = lane_law(materials.pair(0, wall_species));
   }
 
   bool full() const { return count_ == kCapacity; }
