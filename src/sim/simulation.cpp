@@ -36,10 +36,14 @@ std::size_t Simulation::add_particle(int species, double radius, Vec3 x, Vec3 v,
   for (auto& t : wall_touching_) t.push_back(0);
   for (auto& s : wall_slot_normal_) s.push_back({});
   nlist_.invalidate();
+  kick_factors_stale_ = true;
   return slot;
 }
 
-void Simulation::particles_changed() { nlist_.invalidate(); }
+void Simulation::particles_changed() {
+  nlist_.invalidate();
+  kick_factors_stale_ = true;
+}
 
 void Simulation::refresh_wall_poses() {
   for (Wall& w : walls_) w.pose = pose_at(w.motion, time_, motion_tables_);
@@ -59,6 +63,7 @@ void Simulation::remove_escaped() {
       last_removed_.push_back({particles_.id[i], particles_.x[i]});
     }
   const auto map = particles_.compact(keep);
+  kick_factors_stale_ = true;
   lost_ += keep.size() - particles_.size();
   for (std::size_t w = 0; w < wall_hist_.size(); ++w) {
     auto& hist = wall_hist_[w];
@@ -116,6 +121,7 @@ void Simulation::sort_spatially() {
   }
   if (!changed) return;
   const auto map = p.permute(order);
+  kick_factors_stale_ = true;
   for (std::size_t w = 0; w < wall_hist_.size(); ++w) {
     auto h = wall_hist_[w];
     auto t = wall_touching_[w];
@@ -135,19 +141,19 @@ namespace {
 // it; on the doubles of the vectors and with every array and constant a
 // parameter: then the compiler vectorises the loop (a Vec3 copy is an
 // aggregate it does not put into vector registers, and a value reached through
-// a reference or a member is reloaded every iteration). The divisions were the
-// loop's cost. Distinct arrays: __restrict spares run-time overlap checks.
+// a reference or a member is reloaded every iteration). Distinct arrays:
+// __restrict spares run-time overlap checks. lin and ang are dt/2 over mass
+// and over moment of inertia, per particle (refresh_kick_factors).
 // With Check, also returns whether a particle moved more than sqrt(limit2)
 // from its place at_build.
 template <bool Drift, bool Check>
 int kick(std::size_t begin, std::size_t end, double* __restrict x, double* __restrict v, double* __restrict omega,
-         const double* __restrict force, const double* __restrict torque, const double* __restrict mass,
-         const double* __restrict inertia, const double half, const double dt, const double* __restrict at_build,
-         const double limit2) {
+         const double* __restrict force, const double* __restrict torque, const double* __restrict lin,
+         const double* __restrict ang, const double dt, const double* __restrict at_build, const double limit2) {
   static_assert(Drift || !Check, "the rule is checked on drifted positions");
   int moved = 0;
   for (std::size_t i = begin; i < end; ++i) {
-    const double a = half / mass[i], b = half / inertia[i];
+    const double a = lin[i], b = ang[i];
     const std::size_t c = 3 * i;
     v[c] += force[c] * a;
     v[c + 1] += force[c + 1] * a;
@@ -171,10 +177,30 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double), "kick walks the vectors' doubl
 
 }  // namespace
 
+// dt/2 over each particle's mass and moment of inertia, for the half-kicks.
+// The same quotients every step while the particles, their order and dt stay:
+// kept, they spare the kicks two divisions per particle, which were their
+// cost (dense-bed benchmark: the drift's share of the profile went from 9.9 to
+// 6.5 %). The same division as before, so the same bits.
+void Simulation::refresh_kick_factors() {
+  const Particles& p = particles_;
+  const std::size_t n = p.size();
+  const double half = 0.5 * dt_;
+  if (!kick_factors_stale_ && kick_half_ == half && kick_lin_.size() == n) return;
+  kick_lin_.resize(n);
+  kick_ang_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    kick_lin_[i] = half / p.mass[i];
+    kick_ang_[i] = half / p.inertia[i];
+  }
+  kick_half_ = half;
+  kick_factors_stale_ = false;
+}
+
 void Simulation::step() {
   Particles& p = particles_;
   const std::size_t n = p.size();
-  const double half = 0.5 * dt_;
+  refresh_kick_factors();
   // Velocity Verlet, first half: v(t+dt/2) = v(t) + dt/2 F(t)/m; x(t+dt) = x(t) + dt v(t+dt/2).
   // The drift also applies the neighbour list's rebuild rule to each particle
   // it moves: one pass over the positions instead of two. The answer is an OR
@@ -187,7 +213,7 @@ void Simulation::step() {
     const std::size_t end = std::min(n, (s + 1) * share);
     const auto run = check ? kick<true, true> : kick<true, false>;
     const int moved = run(s * share, end, &p.x.data()->x, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
-                          &p.torque.data()->x, p.mass.data(), p.inertia.data(), half, dt_,
+                          &p.torque.data()->x, kick_lin_.data(), kick_ang_.data(), dt_,
                           check ? &nlist_.positions_at_build()->x : nullptr, nlist_.moved_limit2());
     drift_moved_[s] = static_cast<char>(moved);
   });
@@ -197,11 +223,12 @@ void Simulation::step() {
   compute_forces(dt_, std::find(drift_moved_.begin(), drift_moved_.end(), 1) != drift_moved_.end());
   // Second half: v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m.
   const std::size_t m = p.size();
+  refresh_kick_factors();  // particles may have left or been renumbered
   const std::size_t kick_shares = m > 4096 ? static_cast<std::size_t>(std::max(threads_, 1)) : 1;
   const std::size_t kick_share = (m + kick_shares - 1) / kick_shares;
   parallel_for(static_cast<int>(kick_shares), kick_shares, [&](std::size_t s) {
     kick<false, false>(s * kick_share, std::min(m, (s + 1) * kick_share), nullptr, &p.v.data()->x, &p.omega.data()->x,
-                       &p.force.data()->x, &p.torque.data()->x, p.mass.data(), p.inertia.data(), half, dt_, nullptr, 0);
+                       &p.force.data()->x, &p.torque.data()->x, kick_lin_.data(), kick_ang_.data(), dt_, nullptr, 0);
   });
 }
 

@@ -122,6 +122,7 @@ class Simulation {
   // neighbours in memory (see simulation.cpp).
   void sort_spatially();
   void remove_escaped();
+  void refresh_kick_factors();
   void particle_forces(double history_dt);           // pair_forces.cpp
   void wall_forces(double history_dt);               // wall_forces.cpp
   void build_wall_candidates();                      // wall_forces.cpp
@@ -146,6 +147,11 @@ class Simulation {
   std::vector<std::vector<Parked>> parked_;
   std::vector<std::size_t> bound_;  // row ranges of the threads in the pair loop
   std::uint64_t bound_builds_ = 0;   // list build they were computed for
+  // dt/2 over mass and over moment of inertia, per particle, for the kicks;
+  // stale after particles are added, removed, renumbered or loaded.
+  std::vector<double> kick_lin_, kick_ang_;
+  double kick_half_ = 0;
+  bool kick_factors_stale_ = true;
   std::vector<char> drift_moved_;     // per thread share of the drift: a particle moved too far
   RangeBalance balance_;              // the threads' shares of the sweep, by their measured speed
   std::vector<std::uint32_t> row_contacts_;  // per row of the pair list: contacts at the last step, to balance threads

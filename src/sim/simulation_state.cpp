@@ -68,6 +68,7 @@ void Simulation::load_state(BinaryReader& r) {
   r.get_vector(p.omega);
   r.get_vector(p.force);
   r.get_vector(p.torque);
+  kick_factors_stale_ = true;
   const auto nw = r.get<std::uint64_t>();
   if (nw != walls_.size()) throw RunError("checkpoint has a different set of walls than the scenario");
   for (Wall& wall : walls_) {
