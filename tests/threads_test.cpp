@@ -6,11 +6,32 @@
 
 #include "fill/insertion.hpp"
 #include "sim/simulation.hpp"
+#include "walls/mesh_surface.hpp"
 
 namespace demix {
 namespace {
 
-Simulation falling_bed(int threads) {
+// A mesh floor of 4 x 4 cells over the box's floor, 1 mm above it: mesh walls
+// take the serial path after the other walls, and the second half-kick then
+// runs apart from the wall loop (wall_forces.cpp).
+Wall mesh_floor() {
+  TriangleMesh m;
+  const int n = 4;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) m.vertices.push_back({0.05 * i / n, 0.05 * j / n, 0.001});
+  auto id = [&](int i, int j) { return std::int32_t(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  Wall w;
+  w.name = "mesh floor";
+  w.mesh = std::make_shared<const MeshSurface>(std::move(m));
+  return w;
+}
+
+Simulation falling_bed(int threads, bool with_mesh = false) {
   Simulation sim;
   sim.materials().add_species({"glass", 2500, 1e7, 0.25});
   PairInput pi;
@@ -31,6 +52,7 @@ Simulation falling_bed(int threads) {
   drum.motion.pivot = {0.025, 0.025, 0};
   drum.motion.omega = 3;
   sim.add_wall(drum);
+  if (with_mesh) sim.add_wall(mesh_floor());
   InsertSpec spec;
   spec.region.kind = Region::Kind::Box;
   spec.region.lo = {0, 0, 0};
@@ -44,16 +66,17 @@ Simulation falling_bed(int threads) {
   return sim;
 }
 
-TEST(Threads, SameResultsToTheLastBitForAnyThreadCount) {
-  Simulation one = falling_bed(1);
-  Simulation two = falling_bed(2);
-  Simulation three = falling_bed(3);
+void expect_same_results(bool with_mesh) {
+  Simulation one = falling_bed(1, with_mesh);
+  Simulation two = falling_bed(2, with_mesh);
+  Simulation three = falling_bed(3, with_mesh);
   for (int k = 0; k < 1500; ++k) {
     one.step();
     two.step();
     three.step();
   }
   ASSERT_GT(one.stats().particle_contacts, 1000u) << "the bed should have settled into contact";
+  ASSERT_GT(one.stats().wall_contacts, 100u) << "the bed should lie on its floor";
   const Particles& a = one.particles();
   for (const Simulation* s : {&two, &three}) {
     const Particles& b = s->particles();
@@ -67,8 +90,13 @@ TEST(Threads, SameResultsToTheLastBitForAnyThreadCount) {
       EXPECT_EQ(one.walls()[w].torque, s->walls()[w].torque);
     }
     EXPECT_EQ(one.stats().particle_contacts, s->stats().particle_contacts);
+    EXPECT_EQ(one.stats().wall_contacts, s->stats().wall_contacts);
   }
 }
+
+TEST(Threads, SameResultsToTheLastBitForAnyThreadCount) { expect_same_results(false); }
+
+TEST(Threads, SameResultsWithAMeshWall) { expect_same_results(true); }
 
 }  // namespace
 }  // namespace demix

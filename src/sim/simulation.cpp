@@ -204,15 +204,15 @@ void Simulation::step() {
   // Velocity Verlet, first half: v(t+dt/2) = v(t) + dt/2 F(t)/m; x(t+dt) = x(t) + dt v(t+dt/2).
   // The drift also applies the neighbour list's rebuild rule to each particle
   // it moves: one pass over the positions instead of two. The answer is an OR
-  // over contiguous shares, one per thread, so it does not depend on the split.
+  // over the threads' shares, so it does not depend on the split.
   const bool check = nlist_.covers(p);
-  const std::size_t shares = n > 4096 ? static_cast<std::size_t>(std::max(threads_, 1)) : 1;
-  const std::size_t share = (n + shares - 1) / shares;
+  const int shares = block_ranges();
   drift_moved_.assign(shares, 0);
-  parallel_for(static_cast<int>(shares), shares, [&](std::size_t s) {
-    const std::size_t end = std::min(n, (s + 1) * share);
+  parallel_for(shares, static_cast<std::size_t>(shares), [&](std::size_t s) {
+    const std::size_t begin = std::min(n, first_block(static_cast<int>(s), shares) * kWallBlock);
+    const std::size_t end = std::min(n, first_block(static_cast<int>(s) + 1, shares) * kWallBlock);
     const auto run = check ? kick<true, true> : kick<true, false>;
-    const int moved = run(s * share, end, &p.x.data()->x, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
+    const int moved = run(begin, end, &p.x.data()->x, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
                           &p.torque.data()->x, kick_lin_.data(), kick_ang_.data(), dt_,
                           check ? &nlist_.positions_at_build()->x : nullptr, nlist_.moved_limit2());
     drift_moved_[s] = static_cast<char>(moved);
@@ -220,19 +220,29 @@ void Simulation::step() {
   time_ += dt_;
   ++step_;
   remove_escaped();  // if any particle left, the list no longer covers the rest
-  compute_forces(dt_, std::find(drift_moved_.begin(), drift_moved_.end(), 1) != drift_moved_.end());
-  // Second half: v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m.
-  const std::size_t m = p.size();
-  refresh_kick_factors();  // particles may have left or been renumbered
-  const std::size_t kick_shares = m > 4096 ? static_cast<std::size_t>(std::max(threads_, 1)) : 1;
-  const std::size_t kick_share = (m + kick_shares - 1) / kick_shares;
-  parallel_for(static_cast<int>(kick_shares), kick_shares, [&](std::size_t s) {
-    kick<false, false>(s * kick_share, std::min(m, (s + 1) * kick_share), nullptr, &p.v.data()->x, &p.omega.data()->x,
-                       &p.force.data()->x, &p.torque.data()->x, kick_lin_.data(), kick_ang_.data(), dt_, nullptr, 0);
-  });
+  // Forces at t+dt, then the second half: v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m.
+  compute_forces(dt_, std::find(drift_moved_.begin(), drift_moved_.end(), 1) != drift_moved_.end(), true);
 }
 
-void Simulation::compute_forces(double history_dt, std::optional<bool> moved) {
+int Simulation::block_ranges() const {
+  const std::size_t n = particles_.size();
+  return bound_.size() > 2 && bound_.back() == n ? static_cast<int>(bound_.size()) - 1 : 1;
+}
+
+std::size_t Simulation::first_block(int t, int ranges) const {
+  const std::size_t blocks = (particles_.size() + kWallBlock - 1) / kWallBlock;
+  if (t == 0) return 0;
+  if (t == ranges) return blocks;
+  return std::min(blocks, (bound_[t] + kWallBlock / 2) / kWallBlock);
+}
+
+void Simulation::second_half_kick(std::size_t begin, std::size_t end) {
+  Particles& p = particles_;
+  kick<false, false>(begin, end, nullptr, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x, &p.torque.data()->x,
+                     kick_lin_.data(), kick_ang_.data(), dt_, nullptr, 0);
+}
+
+void Simulation::compute_forces(double history_dt, std::optional<bool> moved, bool finish_step) {
   refresh_wall_poses();
   Particles& p = particles_;
   const bool rebuild = moved ? *moved || !nlist_.covers(p) : nlist_.needs_rebuild(p, threads_);
@@ -256,7 +266,15 @@ void Simulation::compute_forces(double history_dt, std::optional<bool> moved) {
   }
   stats_ = {};
   particle_forces(history_dt);  // starts every particle's force at its weight
-  wall_forces(history_dt);
+  if (wall_forces(history_dt, finish_step) || !finish_step) return;
+  // A mesh wall's forces come last, serially: the kick could not go with the
+  // wall loop's blocks.
+  refresh_kick_factors();  // particles may have left or been renumbered
+  const std::size_t n = p.size();
+  const std::size_t shares = n > 4096 ? static_cast<std::size_t>(std::max(threads_, 1)) : 1;
+  const std::size_t share = (n + shares - 1) / shares;
+  parallel_for(static_cast<int>(shares), shares,
+               [&](std::size_t s) { second_half_kick(s * share, std::min(n, (s + 1) * share)); });
 }
 
 double Simulation::kinetic_energy() const {

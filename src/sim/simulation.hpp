@@ -116,15 +116,31 @@ class Simulation {
   // moved: whether a particle moved more than half the skin since the list
   // was built, when the caller knows (the step's drift checks it); otherwise
   // the neighbour list scans the positions.
-  void compute_forces(double history_dt, std::optional<bool> moved = std::nullopt);
+  // finish_step: also the step's second half-kick (inside the wall loop, see
+  // wall_forces).
+  void compute_forces(double history_dt, std::optional<bool> moved = std::nullopt, bool finish_step = false);
   void refresh_wall_poses();
   // Renumber particles along cells of a grid so that neighbours in space are
   // neighbours in memory (see simulation.cpp).
   void sort_spatially();
   void remove_escaped();
   void refresh_kick_factors();
+  void second_half_kick(std::size_t begin, std::size_t end);  // particles begin .. end-1
   void particle_forces(double history_dt);           // pair_forces.cpp
-  void wall_forces(double history_dt);               // wall_forces.cpp
+  // With kick, also the second half-kick; returns whether it gave it.
+  bool wall_forces(double history_dt, bool kick);    // wall_forces.cpp
+  // One primitive against a run of its candidates (wall_forces.cpp).
+  struct WallPart {
+    std::size_t wall, primitive, slot;
+    const std::int32_t* list;  // ascending candidates, or null: every particle
+    std::size_t count;
+  };
+  struct WallBlockSum {
+    Vec3 force, torque;  // on the wall
+    std::size_t contacts = 0;
+    double max_ratio = 0;
+  };
+  WallBlockSum primitive_block(const WallPart& part, std::size_t from, std::size_t to, double history_dt);
   void build_wall_candidates();                      // wall_forces.cpp
   void collect_mesh_triangles(std::size_t w, double margin, bool make_list);  // wall_forces.cpp
   void mesh_wall_forces(std::size_t w, double history_dt, std::size_t& contacts, double& max_ratio);
@@ -157,9 +173,17 @@ class Simulation {
   std::vector<std::uint32_t> row_contacts_;  // per row of the pair list: contacts at the last step, to balance threads
   std::vector<std::size_t> range_contacts_;  // per thread range of the pair loop: contacts this step
   std::vector<double> range_max_ratio_;      // and the deepest overlap / radius
-  std::vector<Vec3> chunk_wall_force_, chunk_wall_torque_;
-  std::vector<std::size_t> chunk_contacts_;
-  std::vector<double> chunk_max_ratio_;
+  // Particles per block of the wall loop (wall_forces.cpp). A wall's total
+  // depends on it, not on the thread count.
+  static constexpr std::size_t kWallBlock = 512;
+  // The threads' shares of the wall loop and the kicks: whole blocks, those
+  // that start in the thread's range of the pair sweep (the particles it just
+  // had in cache). Thread t of block_ranges() takes blocks first_block(t) ..
+  // first_block(t + 1) - 1.
+  int block_ranges() const;
+  std::size_t first_block(int t, int ranges) const;
+  std::vector<WallPart> wall_parts_;
+  std::vector<WallBlockSum> wall_block_sums_;  // [part * blocks + block]
   std::vector<std::vector<std::int32_t>> wall_candidates_;  // [primitive]: particles near it
   std::vector<char> candidates_valid_;                       // [wall]: lists valid
   // Mesh walls: per candidate (CSR over the wall's list), the triangles it can reach.

@@ -1,10 +1,12 @@
 // Particle-wall forces.
 //
-// Each wall checks only the particles on its candidate lists (below). Each (wall,
-// primitive) is visited in order, so every particle adds its wall forces in the
+// Each wall checks only the particles on its candidate lists (below). The
+// particles are taken in fixed blocks, one thread per block, and within a block
+// each (wall, primitive) in order, so every particle adds its wall forces in the
 // same order whatever the thread count; a wall's total force and torque are
-// summed over fixed chunks of its list and then over chunks in order, so the
-// totals do not depend on the thread count either.
+// summed per block and then over blocks in order, so the totals do not depend
+// on the thread count either. Mesh walls come after the others (serial, see
+// mesh_wall_forces).
 #include <algorithm>
 
 #include "contact/contact_law.hpp"
@@ -14,17 +16,6 @@
 #include "sim/wall_contact.hpp"
 
 namespace demix {
-namespace {
-
-// Candidates per chunk of the threaded wall loops. A wall's total force is
-// summed per chunk and then over chunks in order, so it depends on this size
-// but not on the thread count. Small enough that the threads share even a
-// short list evenly: a side wall of the dense-bed benchmark has about 700
-// candidates, which chunks of 256 split 2:1 between two threads (64: 6:5, and
-// 5 % more two-thread speed on the dense bed).
-constexpr std::size_t kChunk = WallBatch::kCapacity;
-
-}  // namespace
 
 // Candidate lists. Every active wall keeps, per primitive, the particles
 // within their radius plus the skin of it at the last neighbour-list build,
@@ -114,82 +105,131 @@ bool Simulation::walls_moved_too_far() const {
   return false;
 }
 
-void Simulation::wall_forces(double history_dt) {
+// One primitive of a wall against candidates from .. to-1 of its list (or,
+// without a list, against particles from .. to-1), in order: forces added to
+// the particles, the wall's share summed here.
+Simulation::WallBlockSum Simulation::primitive_block(const WallPart& part, std::size_t from, std::size_t to,
+                                                     double history_dt) {
   Particles& p = particles_;
-  std::size_t contacts = 0;
-  double max_ratio = 0;
+  const Wall& wall = walls_[part.wall];
+  const Primitive& prim = wall.primitives[part.primitive];
+  const WallPoseView view(wall);
+  auto& hist = wall_hist_[part.slot];
+  auto& touching = wall_touching_[part.slot];
+  WallBlockSum sum;
+  // Touching candidates are staged in order and their law evaluated on SIMD
+  // lanes (wall_batch.hpp), then added in that order.
+  WallBatch batch(p, materials_, wall.species, wall.pose.angular_velocity, hist.data(), history_dt);
+  auto apply = [&] {
+    batch.evaluate();
+    for (std::size_t b = 0; b < batch.size(); ++b) {
+      const auto i = static_cast<std::size_t>(batch.i(b));
+      const Vec3 f = batch.force(b);
+      p.force[i] += f;
+      p.torque[i] += batch.torque_i(b);
+      sum.force -= f;
+      sum.torque += cross(batch.contact_point(b) - view.ref, -f) + batch.torque_j(b);
+    }
+    sum.contacts += batch.size();
+    batch.clear();
+  };
+  for (std::size_t q = from; q < to; ++q) {
+    const std::size_t i = part.list ? static_cast<std::size_t>(part.list[q]) : q;
+    const auto hit = touch(prim, view.local(p.x[i]), p.radius[i]);
+    if (!hit) {
+      if (touching[i]) {
+        hist[i] = ContactHistory{};
+        touching[i] = 0;
+      }
+      continue;
+    }
+    touching[i] = 1;
+    Vec3 normal, cp, wall_velocity;
+    wall_side(view, hit->normal, hit->point, normal, cp, wall_velocity);
+    batch.stage(static_cast<std::int32_t>(i), normal, cp, wall_velocity, hit->overlap);
+    if (batch.full()) apply();
+  }
+  apply();
+  sum.max_ratio = batch.max_overlap_ratio();
+  return sum;
+}
+
+bool Simulation::wall_forces(double history_dt, bool kick) {
+  Particles& p = particles_;
+  const std::size_t n = p.size();
+  // The primitives of the active walls that are not meshes, in wall order.
+  wall_parts_.clear();
+  bool any_mesh = false;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
     wall.force = {};
     wall.torque = {};
     if (!wall.active) continue;
     if (wall.mesh) {
-      mesh_wall_forces(w, history_dt, contacts, max_ratio);
+      any_mesh = true;
       continue;
     }
     // A wall switched on since the last rebuild has no list yet.
     const bool use_list = w < candidates_valid_.size() && candidates_valid_[w];
-    const WallPoseView view(wall);
     for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
-      const Primitive& prim = wall.primitives[k];
       const std::size_t slot = wall_prim_offset_[w] + k;
-      auto& hist = wall_hist_[slot];
-      auto& touching = wall_touching_[slot];
-      const std::int32_t* list = use_list ? wall_candidates_[slot].data() : nullptr;
-      const std::size_t count = use_list ? wall_candidates_[slot].size() : p.size();
-      const std::size_t chunks = (count + kChunk - 1) / kChunk;
-      chunk_wall_force_.assign(chunks, Vec3{});
-      chunk_wall_torque_.assign(chunks, Vec3{});
-      chunk_contacts_.assign(chunks, 0);
-      chunk_max_ratio_.assign(chunks, 0.0);
-      parallel_for(threads_, chunks, [&](std::size_t c) {
-        const std::size_t end = std::min(count, (c + 1) * kChunk);
-        // Summed in locals and stored once: neighbouring chunks' entries share
-        // cache lines, and threads writing them per contact would fight over them.
-        Vec3 force, torque;
-        // Touching candidates are staged in the chunk's order and their law
-        // evaluated on SIMD lanes (wall_batch.hpp), then added in that order.
-        WallBatch batch(p, materials_, wall.species, wall.pose.angular_velocity, hist.data(), history_dt);
-        for (std::size_t q = c * kChunk; q < end; ++q) {
-          const std::size_t i = list ? static_cast<std::size_t>(list[q]) : q;
-          const auto hit = touch(prim, view.local(p.x[i]), p.radius[i]);
-          if (!hit) {
-            if (touching[i]) {
-              hist[i] = ContactHistory{};
-              touching[i] = 0;
-            }
-            continue;
-          }
-          touching[i] = 1;
-          Vec3 normal, cp, wall_velocity;
-          wall_side(view, hit->normal, hit->point, normal, cp, wall_velocity);
-          batch.stage(static_cast<std::int32_t>(i), normal, cp, wall_velocity, hit->overlap);
-        }
-        batch.evaluate();
-        for (std::size_t b = 0; b < batch.size(); ++b) {
-          const auto i = static_cast<std::size_t>(batch.i(b));
-          const Vec3 f = batch.force(b);
-          p.force[i] += f;
-          p.torque[i] += batch.torque_i(b);
-          force -= f;
-          torque += cross(batch.contact_point(b) - view.ref, -f) + batch.torque_j(b);
-        }
-        const std::size_t touching_count = batch.size();
-        chunk_wall_force_[c] = force;
-        chunk_wall_torque_[c] = torque;
-        chunk_contacts_[c] = touching_count;
-        chunk_max_ratio_[c] = batch.max_overlap_ratio();
-      });
-      for (std::size_t c = 0; c < chunks; ++c) {
-        wall.force += chunk_wall_force_[c];
-        wall.torque += chunk_wall_torque_[c];
-        contacts += chunk_contacts_[c];
-        max_ratio = std::max(max_ratio, chunk_max_ratio_[c]);
-      }
+      wall_parts_.push_back({w, k, slot, use_list ? wall_candidates_[slot].data() : nullptr,
+                             use_list ? wall_candidates_[slot].size() : n});
     }
   }
+  // Blocks of particles, each taken by one thread: the block's candidates of
+  // every primitive in turn, and then, when the forces are complete (no mesh
+  // wall is left to add to them), the block's second half-kick while it is in
+  // cache. A candidate list is ascending, so a block's candidates are one run
+  // of it. Every particle thus adds its wall forces in wall order whatever the
+  // thread count, and a wall's total is summed over blocks in order.
+  const bool fuse = kick && !any_mesh;
+  if (fuse) refresh_kick_factors();
+  const std::size_t blocks = (n + kWallBlock - 1) / kWallBlock;
+  const std::size_t parts = wall_parts_.size();
+  wall_block_sums_.assign(parts * blocks, WallBlockSum{});
+  // Each thread takes its blocks (block_ranges): their particles are still in
+  // its cache from the pair sweep. Its time here counts toward its speed, so
+  // the next cut of the ranges evens out the two loops together.
+  const int ranges = block_ranges();
+  parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
+    const auto start = RangeBalance::Clock::now();
+    for (std::size_t b = first_block(static_cast<int>(t), ranges); b < first_block(static_cast<int>(t) + 1, ranges);
+         ++b) {
+      const std::size_t lo = b * kWallBlock, hi = std::min(n, lo + kWallBlock);
+      for (std::size_t q = 0; q < parts; ++q) {
+        const WallPart& part = wall_parts_[q];
+        std::size_t from = lo, to = hi;
+        if (part.list) {
+          const std::int32_t* end = part.list + part.count;
+          from = static_cast<std::size_t>(std::lower_bound(part.list, end, static_cast<std::int32_t>(lo)) - part.list);
+          to = static_cast<std::size_t>(std::lower_bound(part.list + from, end, static_cast<std::int32_t>(hi)) -
+                                        part.list);
+        }
+        if (from < to) wall_block_sums_[q * blocks + b] = primitive_block(part, from, to, history_dt);
+      }
+      if (fuse) second_half_kick(lo, hi);
+    }
+    if (ranges > 1)
+      balance_.record(static_cast<int>(t), std::chrono::duration<double>(RangeBalance::Clock::now() - start).count());
+  });
+  std::size_t contacts = 0;
+  double max_ratio = 0;
+  for (std::size_t q = 0; q < parts; ++q) {
+    Wall& wall = walls_[wall_parts_[q].wall];
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const WallBlockSum& s = wall_block_sums_[q * blocks + b];
+      wall.force += s.force;
+      wall.torque += s.torque;
+      contacts += s.contacts;
+      max_ratio = std::max(max_ratio, s.max_ratio);
+    }
+  }
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    if (walls_[w].active && walls_[w].mesh) mesh_wall_forces(w, history_dt, contacts, max_ratio);
   stats_.wall_contacts = contacts;
   stats_.max_overlap_ratio = std::max(stats_.max_overlap_ratio, max_ratio);
+  return fuse;
 }
 
 // A mesh wall: each particle's resolved contacts (mesh_surface.hpp) are
