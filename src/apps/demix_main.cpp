@@ -3,6 +3,8 @@
 // scenario's probes to a run's saved frames, `demix plot DIR` draws probe
 // output as PNG figures, `demix compare` compares series and sets of runs.
 #include <CLI/CLI.hpp>
+#include <malloc.h>
+
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -96,6 +98,13 @@ int main(int argc, char** argv) {
   // A file-size limit must fail a write (and so stop the run with a message),
   // not kill the process.
   std::signal(SIGXFSZ, SIG_IGN);
+  // Freed memory stays with the process for the next neighbour-list rebuild,
+  // whose temporaries are the same size every time: glibc would otherwise map
+  // blocks of 128 KiB and more afresh and unmap them when freed, and every
+  // 4 KiB page of fresh memory costs a fault (on the benchmark's virtual
+  // machine, half of a rebuild's time). 32 MiB is glibc's largest threshold.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{"demix: discrete element simulation of granular segregation"};
   app.require_subcommand(1);
   std::string file, out;

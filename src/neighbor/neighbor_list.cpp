@@ -265,6 +265,17 @@ void NeighborList::build(const Particles& p, int threads) {
   pairs.reserve(total);
   for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
   sort_by_row(pairs, n);
+  // Room for a quarter more pairs when the arrays must grow: assign() would
+  // reallocate to the exact size at every build that finds a few more pairs,
+  // and fresh memory costs a page fault per 4 KiB (on the benchmark's virtual
+  // machine the history arrays' faults took 3 ms of a 19 ms rebuild).
+  if (pairs.size() > tangential_.capacity()) {
+    const std::size_t room = pairs.size() + pairs.size() / 4;
+    col_.reserve(room);
+    tangential_.reserve(room);
+    rolling_.reserve(room);
+    touching_.reserve(room);
+  }
   col_.resize(pairs.size());
   tangential_.assign(pairs.size(), Vec3{});
   rolling_.assign(pairs.size(), Vec3{});
