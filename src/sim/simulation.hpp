@@ -174,8 +174,10 @@ class Simulation {
   std::vector<std::size_t> range_contacts_;  // per thread range of the pair loop: contacts this step
   std::vector<double> range_max_ratio_;      // and the deepest overlap / radius
   // Particles per block of the wall loop (wall_forces.cpp). A wall's total
-  // depends on it, not on the thread count.
-  static constexpr std::size_t kWallBlock = 512;
+  // depends on it, not on the thread count. Each block of each primitive ends
+  // in a partly filled group of lanes: blocks of 512 spent 1.7 % more of the
+  // dense-bed run in the wall loop than blocks of 2048.
+  static constexpr std::size_t kWallBlock = 2048;
   // The threads' shares of the wall loop and the kicks: whole blocks, those
   // that start in the thread's range of the pair sweep (the particles it just
   // had in cache). Thread t of block_ranges() takes blocks first_block(t) ..
