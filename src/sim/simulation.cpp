@@ -143,7 +143,11 @@ namespace {
 // aggregate it does not put into vector registers, and a value reached through
 // a reference or a member is reloaded every iteration). Distinct arrays:
 // __restrict spares run-time overlap checks. lin and ang are dt/2 over mass
-// and over moment of inertia, per particle (refresh_kick_factors).
+// and over moment of inertia, once per component (refresh_kick_factors): the
+// kick then walks every array alike, where one factor per particle made the
+// compiler shuffle the vectors' components apart and back (the drift's share
+// of the dense-bed profile: 8.0 % against 5.5 %). The rule on moved particles
+// goes over each run of particles again while it is in cache.
 // With Check, also returns whether a particle moved more than sqrt(limit2)
 // from its place at_build.
 template <bool Drift, bool Check>
@@ -152,23 +156,20 @@ int kick(std::size_t begin, std::size_t end, double* __restrict x, double* __res
          const double* __restrict ang, const double dt, const double* __restrict at_build, const double limit2) {
   static_assert(Drift || !Check, "the rule is checked on drifted positions");
   int moved = 0;
-  for (std::size_t i = begin; i < end; ++i) {
-    const double a = lin[i], b = ang[i];
-    const std::size_t c = 3 * i;
-    v[c] += force[c] * a;
-    v[c + 1] += force[c + 1] * a;
-    v[c + 2] += force[c + 2] * a;
-    omega[c] += torque[c] * b;
-    omega[c + 1] += torque[c + 1] * b;
-    omega[c + 2] += torque[c + 2] * b;
-    if constexpr (Drift) {
-      x[c] += v[c] * dt;
-      x[c + 1] += v[c + 1] * dt;
-      x[c + 2] += v[c + 2] * dt;
+  constexpr std::size_t kRun = 256;
+  for (std::size_t r = begin; r < end; r += kRun) {
+    const std::size_t r_end = std::min(end, r + kRun);
+    for (std::size_t c = 3 * r; c < 3 * r_end; ++c) {
+      v[c] += force[c] * lin[c];
+      omega[c] += torque[c] * ang[c];
+      if constexpr (Drift) x[c] += v[c] * dt;
     }
     if constexpr (Check) {
-      const double dx = x[c] - at_build[c], dy = x[c + 1] - at_build[c + 1], dz = x[c + 2] - at_build[c + 2];
-      moved |= dx * dx + dy * dy + dz * dz > limit2;
+      for (std::size_t i = r; i < r_end; ++i) {
+        const std::size_t c = 3 * i;
+        const double dx = x[c] - at_build[c], dy = x[c + 1] - at_build[c + 1], dz = x[c + 2] - at_build[c + 2];
+        moved |= dx * dx + dy * dy + dz * dz > limit2;
+      }
     }
   }
   return moved;
@@ -177,7 +178,8 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double), "kick walks the vectors' doubl
 
 }  // namespace
 
-// dt/2 over each particle's mass and moment of inertia, for the half-kicks.
+// dt/2 over each particle's mass and moment of inertia, for the half-kicks,
+// three times over (once per component, see kick).
 // The same quotients every step while the particles, their order and dt stay:
 // kept, they spare the kicks two divisions per particle, which were their
 // cost (dense-bed benchmark: the drift's share of the profile went from 9.9 to
@@ -186,12 +188,12 @@ void Simulation::refresh_kick_factors() {
   const Particles& p = particles_;
   const std::size_t n = p.size();
   const double half = 0.5 * dt_;
-  if (!kick_factors_stale_ && kick_half_ == half && kick_lin_.size() == n) return;
-  kick_lin_.resize(n);
-  kick_ang_.resize(n);
+  if (!kick_factors_stale_ && kick_half_ == half && kick_lin_.size() == 3 * n) return;
+  kick_lin_.resize(3 * n);
+  kick_ang_.resize(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
-    kick_lin_[i] = half / p.mass[i];
-    kick_ang_[i] = half / p.inertia[i];
+    kick_lin_[3 * i] = kick_lin_[3 * i + 1] = kick_lin_[3 * i + 2] = half / p.mass[i];
+    kick_ang_[3 * i] = kick_ang_[3 * i + 1] = kick_ang_[3 * i + 2] = half / p.inertia[i];
   }
   kick_half_ = half;
   kick_factors_stale_ = false;

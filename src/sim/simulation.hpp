@@ -163,7 +163,8 @@ class Simulation {
   std::vector<std::vector<Parked>> parked_;
   std::vector<std::size_t> bound_;  // row ranges of the threads in the pair loop
   std::uint64_t bound_builds_ = 0;   // list build they were computed for
-  // dt/2 over mass and over moment of inertia, per particle, for the kicks;
+  // dt/2 over mass and over moment of inertia, per particle and component
+  // (3 n each), for the kicks;
   // stale after particles are added, removed, renumbered or loaded.
   std::vector<double> kick_lin_, kick_ang_;
   double kick_half_ = 0;
