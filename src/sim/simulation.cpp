@@ -207,17 +207,29 @@ void Simulation::step() {
   // The drift also applies the neighbour list's rebuild rule to each particle
   // it moves: one pass over the positions instead of two. The answer is an OR
   // over the threads' shares, so it does not depend on the split.
+  // The shares are of particles, set by each thread's measured speed here (as
+  // for the pair sweep, range_balance.hpp): the same number of particles took
+  // one thread of the benchmark machine 1.45 times as long as the other.
   const bool check = nlist_.covers(p);
-  const int shares = block_ranges();
+  const int shares = n > 4096 ? std::max(threads_, 1) : 1;
+  if (step_ % 50 == 0) drift_balance_.update();
+  const std::vector<double>& fraction = drift_balance_.shares(shares);
+  drift_cut_.assign(shares + 1, n);
+  drift_cut_[0] = 0;
+  double sum = 0;
+  for (int s = 1; s < shares; ++s)  // cut at multiples of 64: whole vectors
+    drift_cut_[s] = std::min(n, static_cast<std::size_t>((sum += fraction[s - 1]) * static_cast<double>(n)) / 64 * 64);
   drift_moved_.assign(shares, 0);
   parallel_for(shares, static_cast<std::size_t>(shares), [&](std::size_t s) {
-    const std::size_t begin = std::min(n, first_block(static_cast<int>(s), shares) * kWallBlock);
-    const std::size_t end = std::min(n, first_block(static_cast<int>(s) + 1, shares) * kWallBlock);
+    const auto start = RangeBalance::Clock::now();
     const auto run = check ? kick<true, true> : kick<true, false>;
-    const int moved = run(begin, end, &p.x.data()->x, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
+    const int moved = run(drift_cut_[s], drift_cut_[s + 1], &p.x.data()->x, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
                           &p.torque.data()->x, kick_lin_.data(), kick_ang_.data(), dt_,
                           check ? &nlist_.positions_at_build()->x : nullptr, nlist_.moved_limit2());
     drift_moved_[s] = static_cast<char>(moved);
+    if (shares > 1)
+      drift_balance_.record(static_cast<int>(s),
+                            std::chrono::duration<double>(RangeBalance::Clock::now() - start).count());
   });
   time_ += dt_;
   ++step_;

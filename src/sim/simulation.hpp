@@ -170,6 +170,8 @@ class Simulation {
   double kick_half_ = 0;
   bool kick_factors_stale_ = true;
   std::vector<char> drift_moved_;     // per thread share of the drift: a particle moved too far
+  std::vector<std::size_t> drift_cut_;  // the threads' shares of the drift: particles cut[t] .. cut[t + 1] - 1
+  RangeBalance drift_balance_;          // and their fractions, by the threads' measured speed there
   RangeBalance balance_;              // the threads' shares of the sweep, by their measured speed
   std::vector<std::uint32_t> row_contacts_;  // per row of the pair list: contacts at the last step, to balance threads
   std::vector<std::size_t> range_contacts_;  // per thread range of the pair loop: contacts this step
@@ -179,7 +181,7 @@ class Simulation {
   // in a partly filled group of lanes: blocks of 512 spent 1.7 % more of the
   // dense-bed run in the wall loop than blocks of 2048.
   static constexpr std::size_t kWallBlock = 2048;
-  // The threads' shares of the wall loop and the kicks: whole blocks, those
+  // The threads' shares of the wall loop and the second kick: whole blocks, those
   // that start in the thread's range of the pair sweep (the particles it just
   // had in cache). Thread t of block_ranges() takes blocks first_block(t) ..
   // first_block(t + 1) - 1.
