@@ -238,18 +238,6 @@ void Simulation::step() {
   compute_forces(dt_, std::find(drift_moved_.begin(), drift_moved_.end(), 1) != drift_moved_.end(), true);
 }
 
-int Simulation::block_ranges() const {
-  const std::size_t n = particles_.size();
-  return bound_.size() > 2 && bound_.back() == n ? static_cast<int>(bound_.size()) - 1 : 1;
-}
-
-std::size_t Simulation::first_block(int t, int ranges) const {
-  const std::size_t blocks = (particles_.size() + kWallBlock - 1) / kWallBlock;
-  if (t == 0) return 0;
-  if (t == ranges) return blocks;
-  return std::min(blocks, (bound_[t] + kWallBlock / 2) / kWallBlock);
-}
-
 void Simulation::second_half_kick(std::size_t begin, std::size_t end) {
   Particles& p = particles_;
   kick<false, false>(begin, end, nullptr, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x, &p.torque.data()->x,

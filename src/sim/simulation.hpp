@@ -137,10 +137,9 @@ class Simulation {
   };
   struct WallBlockSum {
     Vec3 force, torque;  // on the wall
-    std::size_t contacts = 0;
-    double max_ratio = 0;
   };
-  WallBlockSum primitive_block(const WallPart& part, std::size_t from, std::size_t to, double history_dt);
+  void primitive_run(const WallPart& part, std::size_t from, std::size_t to, double history_dt, WallBlockSum* sums,
+                     std::size_t& contacts, double& max_ratio);
   void build_wall_candidates();                      // wall_forces.cpp
   void collect_mesh_triangles(std::size_t w, double margin, bool make_list);  // wall_forces.cpp
   void mesh_wall_forces(std::size_t w, double history_dt, std::size_t& contacts, double& max_ratio);
@@ -174,19 +173,19 @@ class Simulation {
   RangeBalance drift_balance_;          // and their fractions, by the threads' measured speed there
   RangeBalance balance_;              // the threads' shares of the sweep, by their measured speed
   std::vector<std::uint32_t> row_contacts_;  // per row of the pair list: contacts at the last step, to balance threads
-  std::vector<std::size_t> range_contacts_;  // per thread range of the pair loop: contacts this step
+  std::vector<std::size_t> range_contacts_;  // per thread range of the pair loop, then of the wall loop: contacts
   std::vector<double> range_max_ratio_;      // and the deepest overlap / radius
-  // Particles per block of the wall loop (wall_forces.cpp). A wall's total
-  // depends on it, not on the thread count. Each block of each primitive ends
-  // in a partly filled group of lanes: blocks of 512 spent 1.7 % more of the
-  // dense-bed run in the wall loop than blocks of 2048.
-  static constexpr std::size_t kWallBlock = 2048;
-  // The threads' shares of the wall loop and the second kick: whole blocks, those
-  // that start in the thread's range of the pair sweep (the particles it just
-  // had in cache). Thread t of block_ranges() takes blocks first_block(t) ..
-  // first_block(t + 1) - 1.
-  int block_ranges() const;
-  std::size_t first_block(int t, int ranges) const;
+  // Particles per block of a wall's total (wall_forces.cpp): the total
+  // depends on it, not on the thread count, and the threads' ranges are cut
+  // between blocks.
+  static constexpr std::size_t kWallBlock = 256;
+  // Particles per run of the wall loop: each primitive's candidates among them,
+  // then their second half-kick. Each run of each primitive ends in a partly
+  // filled group of lanes: runs of 512 spent 1.7 % more of the dense-bed run
+  // in the wall loop than runs of 2048.
+  static constexpr std::size_t kWallRun = 2048;
+  std::vector<std::size_t> wall_cut_;  // the threads' ranges of the wall loop: particles cut[t] .. cut[t + 1] - 1
+  RangeBalance wall_balance_;          // and their fractions, by the threads' measured speeds there
   std::vector<WallPart> wall_parts_;
   std::vector<WallBlockSum> wall_block_sums_;  // [part * blocks + block]
   std::vector<std::vector<std::int32_t>> wall_candidates_;  // [primitive]: particles near it

@@ -1,11 +1,11 @@
 // Particle-wall forces.
 //
-// Each wall checks only the particles on its candidate lists (below). The
-// particles are taken in fixed blocks, one thread per block, and within a block
-// each (wall, primitive) in order, so every particle adds its wall forces in the
-// same order whatever the thread count; a wall's total force and torque are
-// summed per block and then over blocks in order, so the totals do not depend
-// on the thread count either. Mesh walls come after the others (serial, see
+// Each wall checks only the particles on its candidate lists (below). Each
+// thread takes a range of particles and, for them, each (wall, primitive) in
+// order, so every particle adds its wall forces in the same order whatever the
+// thread count; a wall's total force and torque are summed per fixed block of
+// particles and then over blocks in order, so the totals do not depend on the
+// thread count either. Mesh walls come after the others (serial, see
 // mesh_wall_forces).
 #include <algorithm>
 
@@ -107,16 +107,16 @@ bool Simulation::walls_moved_too_far() const {
 
 // One primitive of a wall against candidates from .. to-1 of its list (or,
 // without a list, against particles from .. to-1), in order: forces added to
-// the particles, the wall's share summed here.
-Simulation::WallBlockSum Simulation::primitive_block(const WallPart& part, std::size_t from, std::size_t to,
-                                                     double history_dt) {
+// the particles, the wall's share summed per block of kWallBlock particles
+// into sums[block].
+void Simulation::primitive_run(const WallPart& part, std::size_t from, std::size_t to, double history_dt,
+                               WallBlockSum* sums, std::size_t& contacts, double& max_ratio) {
   Particles& p = particles_;
   const Wall& wall = walls_[part.wall];
   const Primitive& prim = wall.primitives[part.primitive];
   const WallPoseView view(wall);
   auto& hist = wall_hist_[part.slot];
   auto& touching = wall_touching_[part.slot];
-  WallBlockSum sum;
   // Touching candidates are staged in order and their law evaluated on SIMD
   // lanes (wall_batch.hpp), then added in that order.
   WallBatch batch(p, materials_, wall.species, wall.pose.angular_velocity, hist.data(), history_dt);
@@ -127,10 +127,11 @@ Simulation::WallBlockSum Simulation::primitive_block(const WallPart& part, std::
       const Vec3 f = batch.force(b);
       p.force[i] += f;
       p.torque[i] += batch.torque_i(b);
+      WallBlockSum& sum = sums[i / kWallBlock];
       sum.force -= f;
       sum.torque += cross(batch.contact_point(b) - view.ref, -f) + batch.torque_j(b);
     }
-    sum.contacts += batch.size();
+    contacts += batch.size();
     batch.clear();
   };
   for (std::size_t q = from; q < to; ++q) {
@@ -150,8 +151,7 @@ Simulation::WallBlockSum Simulation::primitive_block(const WallPart& part, std::
     if (batch.full()) apply();
   }
   apply();
-  sum.max_ratio = batch.max_overlap_ratio();
-  return sum;
+  max_ratio = std::max(max_ratio, batch.max_overlap_ratio());
 }
 
 bool Simulation::wall_forces(double history_dt, bool kick) {
@@ -177,26 +177,37 @@ bool Simulation::wall_forces(double history_dt, bool kick) {
                              use_list ? wall_candidates_[slot].size() : n});
     }
   }
-  // Blocks of particles, each taken by one thread: the block's candidates of
-  // every primitive in turn, and then, when the forces are complete (no mesh
-  // wall is left to add to them), the block's second half-kick while it is in
-  // cache. A candidate list is ascending, so a block's candidates are one run
-  // of it. Every particle thus adds its wall forces in wall order whatever the
-  // thread count, and a wall's total is summed over blocks in order.
+  // Each thread takes a range of particles: their candidates of every
+  // primitive in turn, in runs of kWallRun particles, and then, when the forces
+  // are complete (no mesh wall is left to add to them), the run's second
+  // half-kick while it is in cache. A candidate list is ascending, so a run's
+  // candidates are one stretch of it. Every particle thus adds its wall forces
+  // in wall order whatever the thread count. A wall's total is summed per
+  // block of kWallBlock particles and then over blocks in order, and the
+  // ranges are cut between blocks, so it does not depend on the thread count
+  // either. The ranges follow the threads' measured speeds here (their own
+  // RangeBalance: the floor's candidates are the lowest particles, so equal
+  // ranges are not equal work).
   const bool fuse = kick && !any_mesh;
   if (fuse) refresh_kick_factors();
   const std::size_t blocks = (n + kWallBlock - 1) / kWallBlock;
   const std::size_t parts = wall_parts_.size();
   wall_block_sums_.assign(parts * blocks, WallBlockSum{});
-  // Each thread takes its blocks (block_ranges): their particles are still in
-  // its cache from the pair sweep. Its time here counts toward its speed, so
-  // the next cut of the ranges evens out the two loops together.
-  const int ranges = block_ranges();
+  const int ranges = threads_ > 1 && n > 1000 ? threads_ : 1;
+  if (step_ % 50 == 0) wall_balance_.update();
+  const std::vector<double>& fraction = wall_balance_.shares(ranges);
+  wall_cut_.assign(ranges + 1, n);
+  wall_cut_[0] = 0;
+  double cut = 0;
+  for (int t = 1; t < ranges; ++t)
+    wall_cut_[t] = std::min(n, static_cast<std::size_t>((cut += fraction[t - 1]) * static_cast<double>(blocks) + 0.5) *
+                                   kWallBlock);
+  range_contacts_.assign(ranges, 0);
+  range_max_ratio_.assign(ranges, 0.0);
   parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
     const auto start = RangeBalance::Clock::now();
-    for (std::size_t b = first_block(static_cast<int>(t), ranges); b < first_block(static_cast<int>(t) + 1, ranges);
-         ++b) {
-      const std::size_t lo = b * kWallBlock, hi = std::min(n, lo + kWallBlock);
+    for (std::size_t lo = wall_cut_[t]; lo < wall_cut_[t + 1]; lo += kWallRun) {
+      const std::size_t hi = std::min(wall_cut_[t + 1], lo + kWallRun);
       for (std::size_t q = 0; q < parts; ++q) {
         const WallPart& part = wall_parts_[q];
         std::size_t from = lo, to = hi;
@@ -206,23 +217,27 @@ bool Simulation::wall_forces(double history_dt, bool kick) {
           to = static_cast<std::size_t>(std::lower_bound(part.list + from, end, static_cast<std::int32_t>(hi)) -
                                         part.list);
         }
-        if (from < to) wall_block_sums_[q * blocks + b] = primitive_block(part, from, to, history_dt);
+        if (from < to)
+          primitive_run(part, from, to, history_dt, &wall_block_sums_[q * blocks], range_contacts_[t],
+                        range_max_ratio_[t]);
       }
       if (fuse) second_half_kick(lo, hi);
     }
     if (ranges > 1)
-      balance_.record(static_cast<int>(t), std::chrono::duration<double>(RangeBalance::Clock::now() - start).count());
+      wall_balance_.record(static_cast<int>(t),
+                           std::chrono::duration<double>(RangeBalance::Clock::now() - start).count());
   });
   std::size_t contacts = 0;
   double max_ratio = 0;
+  for (int t = 0; t < ranges; ++t) {
+    contacts += range_contacts_[t];
+    max_ratio = std::max(max_ratio, range_max_ratio_[t]);
+  }
   for (std::size_t q = 0; q < parts; ++q) {
     Wall& wall = walls_[wall_parts_[q].wall];
     for (std::size_t b = 0; b < blocks; ++b) {
-      const WallBlockSum& s = wall_block_sums_[q * blocks + b];
-      wall.force += s.force;
-      wall.torque += s.torque;
-      contacts += s.contacts;
-      max_ratio = std::max(max_ratio, s.max_ratio);
+      wall.force += wall_block_sums_[q * blocks + b].force;
+      wall.torque += wall_block_sums_[q * blocks + b].torque;
     }
   }
   for (std::size_t w = 0; w < walls_.size(); ++w)
