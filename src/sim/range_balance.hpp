@@ -1,11 +1,13 @@
 #pragma once
-// Shares of the pair sweep per thread, corrected by the time each thread
-// took. The cost estimate (rows, pairs, contacts) misjudges some rows, and
+// Shares of a threaded loop per thread (the pair sweep, the drift, the wall
+// loop), corrected by the time each thread took. The pair sweep's cost
+// estimate (rows, pairs, contacts) misjudges some rows, and
 // the cores of a virtual machine are not equally fast from one minute to the
 // next (on the 2-core benchmark machine the second thread's half of the dense
 // bed took 15 to 30 % longer than the first's). Each thread's measured speed,
 // its share of estimated cost per second, sets the next shares. Only where
-// the ranges are cut depends on this; results do not (pair_forces.cpp).
+// the ranges are cut depends on this; results do not (pair_forces.cpp,
+// wall_forces.cpp).
 #include <algorithm>
 #include <chrono>
 #include <cstddef>
