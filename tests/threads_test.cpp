@@ -77,6 +77,8 @@ void expect_same_results(bool with_mesh) {
   }
   ASSERT_GT(one.stats().particle_contacts, 1000u) << "the bed should have settled into contact";
   ASSERT_GT(one.stats().wall_contacts, 100u) << "the bed should lie on its floor";
+  if (with_mesh)  // the wall's load is the reaction: downward
+    ASSERT_LT(one.walls().back().force.z, 0.0) << "the bed should press on the mesh floor";
   const Particles& a = one.particles();
   for (const Simulation* s : {&two, &three}) {
     const Particles& b = s->particles();

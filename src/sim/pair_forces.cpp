@@ -156,7 +156,7 @@ void Simulation::particle_forces(double history_dt) {
     contacts[t] = count;
     max_ratio[t] = batch.max_overlap_ratio();
     if (ranges > 1)
-      balance_.record(static_cast<int>(t), std::chrono::duration<double>(RangeBalance::Clock::now() - start).count());
+      balance_.record_since(static_cast<int>(t), start);
   });
   for (int t = ranges - 1; t-- > 0;)
     for (const Parked& q : parked_[t]) {

@@ -30,6 +30,24 @@ class RangeBalance {
 
   // Range t took `s` seconds this step.
   void record(int t, double s) { seconds_[t] += s; }
+  // Range t began at `start` and has just ended.
+  void record_since(int t, Clock::time_point start) {
+    record(t, std::chrono::duration<double>(Clock::now() - start).count());
+  }
+
+  // Items 0 .. n-1 cut into `ranges` ranges by the shares, each cut at a
+  // multiple of `granule`: range t is bounds[t] .. bounds[t + 1] - 1.
+  void cut(int ranges, std::size_t n, std::size_t granule, std::vector<std::size_t>& bounds) {
+    const std::vector<double>& share = shares(ranges);
+    bounds.assign(ranges + 1, n);
+    bounds[0] = 0;
+    double sum = 0;
+    for (int t = 1; t < ranges; ++t) {
+      sum += share[t - 1];
+      const auto granules = static_cast<std::size_t>(sum * static_cast<double>(n) / static_cast<double>(granule) + 0.5);
+      bounds[t] = std::min(n, granules * granule);
+    }
+  }
 
   // New shares from the times recorded since the last call: a range whose
   // thread was fast gets more. Half the correction is applied per call, so a

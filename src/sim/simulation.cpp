@@ -213,23 +213,16 @@ void Simulation::step() {
   const bool check = nlist_.covers(p);
   const int shares = n > 4096 ? std::max(threads_, 1) : 1;
   if (step_ % 50 == 0) drift_balance_.update();
-  const std::vector<double>& fraction = drift_balance_.shares(shares);
-  drift_cut_.assign(shares + 1, n);
-  drift_cut_[0] = 0;
-  double sum = 0;
-  for (int s = 1; s < shares; ++s)  // cut at multiples of 64: whole vectors
-    drift_cut_[s] = std::min(n, static_cast<std::size_t>((sum += fraction[s - 1]) * static_cast<double>(n)) / 64 * 64);
+  drift_balance_.cut(shares, n, 64, drift_cut_);  // at multiples of 64: whole vectors
   drift_moved_.assign(shares, 0);
   parallel_for(shares, static_cast<std::size_t>(shares), [&](std::size_t s) {
     const auto start = RangeBalance::Clock::now();
     const auto run = check ? kick<true, true> : kick<true, false>;
-    const int moved = run(drift_cut_[s], drift_cut_[s + 1], &p.x.data()->x, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
-                          &p.torque.data()->x, kick_lin_.data(), kick_ang_.data(), dt_,
+    const int moved = run(drift_cut_[s], drift_cut_[s + 1], &p.x.data()->x, &p.v.data()->x, &p.omega.data()->x,
+                          &p.force.data()->x, &p.torque.data()->x, kick_lin_.data(), kick_ang_.data(), dt_,
                           check ? &nlist_.positions_at_build()->x : nullptr, nlist_.moved_limit2());
     drift_moved_[s] = static_cast<char>(moved);
-    if (shares > 1)
-      drift_balance_.record(static_cast<int>(s),
-                            std::chrono::duration<double>(RangeBalance::Clock::now() - start).count());
+    if (shares > 1) drift_balance_.record_since(static_cast<int>(s), start);
   });
   time_ += dt_;
   ++step_;
@@ -270,13 +263,11 @@ void Simulation::compute_forces(double history_dt, std::optional<bool> moved, bo
   particle_forces(history_dt);  // starts every particle's force at its weight
   if (wall_forces(history_dt, finish_step) || !finish_step) return;
   // A mesh wall's forces come last, serially: the kick could not go with the
-  // wall loop's blocks.
+  // wall loop's runs. It takes the wall loop's thread ranges of this step.
   refresh_kick_factors();  // particles may have left or been renumbered
-  const std::size_t n = p.size();
-  const std::size_t shares = n > 4096 ? static_cast<std::size_t>(std::max(threads_, 1)) : 1;
-  const std::size_t share = (n + shares - 1) / shares;
-  parallel_for(static_cast<int>(shares), shares,
-               [&](std::size_t s) { second_half_kick(s * share, std::min(n, (s + 1) * share)); });
+  const int ranges = static_cast<int>(wall_cut_.size()) - 1;
+  parallel_for(ranges, static_cast<std::size_t>(ranges),
+               [&](std::size_t t) { second_half_kick(wall_cut_[t], wall_cut_[t + 1]); });
 }
 
 double Simulation::kinetic_energy() const {

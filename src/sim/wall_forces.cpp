@@ -195,13 +195,7 @@ bool Simulation::wall_forces(double history_dt, bool kick) {
   wall_block_sums_.assign(parts * blocks, WallBlockSum{});
   const int ranges = threads_ > 1 && n > 1000 ? threads_ : 1;
   if (step_ % 50 == 0) wall_balance_.update();
-  const std::vector<double>& fraction = wall_balance_.shares(ranges);
-  wall_cut_.assign(ranges + 1, n);
-  wall_cut_[0] = 0;
-  double cut = 0;
-  for (int t = 1; t < ranges; ++t)
-    wall_cut_[t] = std::min(n, static_cast<std::size_t>((cut += fraction[t - 1]) * static_cast<double>(blocks) + 0.5) *
-                                   kWallBlock);
+  wall_balance_.cut(ranges, n, kWallBlock, wall_cut_);
   range_contacts_.assign(ranges, 0);
   range_max_ratio_.assign(ranges, 0.0);
   parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
@@ -223,9 +217,7 @@ bool Simulation::wall_forces(double history_dt, bool kick) {
       }
       if (fuse) second_half_kick(lo, hi);
     }
-    if (ranges > 1)
-      wall_balance_.record(static_cast<int>(t),
-                           std::chrono::duration<double>(RangeBalance::Clock::now() - start).count());
+    if (ranges > 1) wall_balance_.record_since(static_cast<int>(t), start);
   });
   std::size_t contacts = 0;
   double max_ratio = 0;
