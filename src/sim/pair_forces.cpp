@@ -110,11 +110,17 @@ void Simulation::particle_forces(double history_dt) {
     };
     // Stage the touching pairs without a branch on touching (it is as likely
     // as not, so a branch would be mispredicted half the time).
-    const Vec3* x = p.x.data();
-    const double* radius = p.radius.data();
-    const std::int32_t* row = rs.data();
-    const std::int32_t* column = col.data();
-    std::uint8_t* live = touching.data();
+    // Everything the loop reads is a local here, not a reference into the
+    // closure: the stores to `live` are char stores, which may alias any
+    // object, so through the closure every pointer and the row's end would be
+    // reloaded from memory after each one (3 % of a dense-bed run).
+    const Vec3* const x = p.x.data();
+    const double* const radius = p.radius.data();
+    const std::int32_t* const row = rs.data();
+    const std::int32_t* const column = col.data();
+    std::uint8_t* const live = touching.data();
+    Vec3* const tangent_history = tangential;
+    Vec3* const rolling_history = rolling;
     std::int32_t* si = batch.slots_i();
     std::int32_t* sj = batch.slots_j();
     std::int32_t* sk = batch.slots_k();
@@ -129,11 +135,12 @@ void Simulation::particle_forces(double history_dt) {
       const Vec3 xi = x[i];
       const double ri = radius[i];
       std::uint32_t in_row = 0;
-      for (std::int32_t k = row[i]; k < row[i + 1]; ++k) {
+      const std::int32_t row_end = row[i + 1];
+      for (std::int32_t k = row[i]; k < row_end; ++k) {
         const std::int32_t j = column[k];
         const double rsum = ri + radius[j];
         const bool in = norm2(xi - x[j]) < rsum * rsum;
-        __builtin_prefetch(&tangential[k], 1);  // read by the batch soon: 4 % on the dense bed
+        __builtin_prefetch(&tangent_history[k], 1);  // read by the batch soon: 4 % on the dense bed
         si[staged] = static_cast<std::int32_t>(i);
         sj[staged] = j;
         sk[staged] = k;
@@ -142,8 +149,8 @@ void Simulation::particle_forces(double history_dt) {
         const std::uint8_t was = live[k];
         live[k] = in;
         if (was > static_cast<std::uint8_t>(in)) {  // ended: forget its history
-          tangential[k] = {};
-          rolling[k] = {};
+          tangent_history[k] = {};
+          rolling_history[k] = {};
         }
         if (staged == PairBatch::kCapacity) {
           apply(staged);
