@@ -36,15 +36,18 @@ struct MaskOf<double> {
 template <class T>
 using Mask = typename MaskOf<T>::type;
 
-// select(m, a, b): a where m holds, b elsewhere.
-inline double select(bool m, double a, double b) { return m ? a : b; }
-inline Lanes select(const LaneMask& m, const Lanes& a, Lanes b) {
+// select(m, a, b): a where m holds, b elsewhere. Always inlined: GCC 12 made
+// the vector form an out-of-line call in the contact law, its arguments and
+// result passed through memory, in the sliding branch that most batches take
+// (5 % of a dense-bed run).
+[[gnu::always_inline]] inline double select(bool m, double a, double b) { return m ? a : b; }
+[[gnu::always_inline]] inline Lanes select(const LaneMask& m, const Lanes& a, Lanes b) {
   stdx::where(m, b) = a;
   return b;
 }
 
 template <class T, class M>
-Vec3T<T> select(const M& m, const Vec3T<T>& a, const Vec3T<T>& b) {
+[[gnu::always_inline]] inline Vec3T<T> select(const M& m, const Vec3T<T>& a, const Vec3T<T>& b) {
   return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
 }
 

@@ -75,6 +75,53 @@ class PairBatch {
     return gather(c, [&](std::size_t q) { return a[index[q]]; });
   }
 
+#if defined(__AVX512F__)
+  // The first particles of a group's contacts, when they lie within eight
+  // consecutive slots: the pairs are staged row by row, from the last row to
+  // the first, so a group's first members are i_[c] >= ... >= i_[c + 7], and
+  // in a dense packing they rarely spread over more than eight rows. Then each
+  // quantity is one load of the eight slots base .. base + 7 and a permute to
+  // the lanes, where a gather costs several times the instructions. Only data
+  // movement: the same numbers as the gathers. (The intrinsics are the
+  // zero-masked forms: the plain ones fill with an undefined vector, which
+  // trips GCC 12's -Wuninitialized. Same instructions.)
+  struct Window {
+    std::size_t base;
+    __m512i slot;                 // lane l's slot - base, 0 .. 7
+    __m512i px, py, pz;           // its x, y, z among the 24 doubles of eight vectors
+    __mmask8 hx, hy, hz;          // lanes whose double lies in the third eight
+  };
+  bool first_members_window(std::size_t c, Window& w) const {
+    const std::int32_t top = i_[c], bottom = i_[c + kLanes - 1];
+    if (top < static_cast<std::int32_t>(kLanes) - 1 || top - bottom > static_cast<std::int32_t>(kLanes) - 1)
+      return false;
+    w.base = static_cast<std::size_t>(top) - (kLanes - 1);
+    const __m256i rows = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(i_ + c));
+    w.slot = _mm512_maskz_cvtepi32_epi64(0xff, _mm256_sub_epi32(rows, _mm256_set1_epi32(static_cast<int>(w.base))));
+    w.px = _mm512_add_epi64(w.slot, _mm512_add_epi64(w.slot, w.slot));
+    w.py = _mm512_add_epi64(w.px, _mm512_set1_epi64(1));
+    w.pz = _mm512_add_epi64(w.px, _mm512_set1_epi64(2));
+    const __m512i sixteen = _mm512_set1_epi64(16);
+    w.hx = _mm512_cmpge_epi64_mask(w.px, sixteen);
+    w.hy = _mm512_cmpge_epi64_mask(w.py, sixteen);
+    w.hz = _mm512_cmpge_epi64_mask(w.pz, sixteen);
+    return true;
+  }
+  static Lanes window_lanes(const std::vector<double>& a, const Window& w) {
+    return Lanes(_mm512_maskz_permutexvar_pd(0xff, w.slot, _mm512_loadu_pd(a.data() + w.base)));
+  }
+  static Vec3T<Lanes> window_lanes(const std::vector<Vec3>& a, const Window& w) {
+    const double* d = &a[w.base].x;
+    const __m512d lo = _mm512_loadu_pd(d), mid = _mm512_loadu_pd(d + 8), hi = _mm512_loadu_pd(d + 16);
+    // permutex2var picks from the first sixteen doubles; the lanes whose
+    // double is in the third eight then take it from there.
+    auto pick = [&](__m512i at, __mmask8 high) {
+      return Lanes(_mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(lo, at, mid), high, at, hi));
+    };
+    return {pick(w.px, w.hx), pick(w.py, w.hy), pick(w.pz, w.hz)};
+  }
+#endif
+
   LawParams<Lanes> law_lanes(std::size_t c) const {
     const PairParams* pp[kLanes];
     for (std::size_t l = 0; l < kLanes; ++l) pp[l] = &materials_.pair(p_.species[i_[c + l]], p_.species[j_[c + l]]);
@@ -85,20 +132,34 @@ class PairBatch {
     LawParams<Lanes> looked_up;
     const LawParams<Lanes>& law = one_law_ ? *one_law_ : (looked_up = law_lanes(c));
     PairBodies<Lanes> b;
-    const Vec3T<Lanes> xi = gather(c, p_.x, i_), xj = gather(c, p_.x, j_);
+    Vec3T<Lanes> xi;
+#if defined(__AVX512F__)
+    Window w;
+    if (first_members_window(c, w)) {
+      xi = window_lanes(p_.x, w);
+      b.ri = window_lanes(p_.radius, w);
+      b.mi = window_lanes(p_.mass, w);
+      b.vi = window_lanes(p_.v, w);
+      b.wi = window_lanes(p_.omega, w);
+    } else
+#endif
+    {
+      xi = gather(c, p_.x, i_);
+      b.ri = gather(c, p_.radius, i_);
+      b.mi = gather(c, p_.mass, i_);
+      b.vi = gather(c, p_.v, i_);
+      b.wi = gather(c, p_.omega, i_);
+    }
+    const Vec3T<Lanes> xj = gather(c, p_.x, j_);
     b.d = xi - xj;
     b.dist2 = norm2(b.d);
-    b.ri = gather(c, p_.radius, i_);
     b.rj = gather(c, p_.radius, j_);
-    b.mi = gather(c, p_.mass, i_);
     b.mj = gather(c, p_.mass, j_);
     if (any_lane(law.rolling_epsd)) {
       b.inertia_i = gather(c, p_.inertia, i_);
       b.inertia_j = gather(c, p_.inertia, j_);
     }
-    b.vi = gather(c, p_.v, i_);
     b.vj = gather(c, p_.v, j_);
-    b.wi = gather(c, p_.omega, i_);
     b.wj = gather(c, p_.omega, j_);
     Lanes smaller_radius;
     const ContactGeometryT<Lanes> g = pair_geometry(b, law.rolling_epsd, smaller_radius);
