@@ -32,15 +32,18 @@ PairSet list_pairs(const NeighborList& nl) {
   return out;
 }
 
-// Structural invariants of the compressed rows: j > i, sorted, no duplicates.
+// Structural invariants of the compressed rows: j > i, sorted, no duplicates,
+// and every pair's first member is its row.
 void expect_well_formed(const NeighborList& nl, std::size_t n) {
   const auto& rs = nl.row_start();
   ASSERT_EQ(rs.size(), n + 1);
   EXPECT_EQ(rs.front(), 0);
   EXPECT_EQ(static_cast<std::size_t>(rs.back()), nl.col().size());
   EXPECT_EQ(nl.history_size(), nl.col().size());
+  ASSERT_EQ(nl.first().size(), nl.col().size());
   for (std::size_t i = 0; i < n; ++i)
     for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
+      EXPECT_EQ(nl.first()[k], static_cast<std::int32_t>(i));
       EXPECT_GT(nl.col()[k], static_cast<std::int32_t>(i));
       if (k > rs[i]) {
         EXPECT_GT(nl.col()[k], nl.col()[k - 1]);

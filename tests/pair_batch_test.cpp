@@ -78,7 +78,7 @@ TEST(PairBatch, SameBitsAsTheOneContactPath) {
     std::size_t contacts = 0, sliding_or_rolling = 0;
     const auto& rs = list.row_start();
     for (std::size_t i = p.size(); i-- > 0;)
-      for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
+      for (std::int32_t k = rs[i + 1]; k-- > rs[i];) {
         const auto j = static_cast<std::size_t>(list.col()[k]);
         std::uint8_t touching = 1;
         ContactResult r;

@@ -97,6 +97,7 @@ void NeighborList::build(const Particles& p, int threads) {
   const std::size_t n = p.size();
   row_start_.assign(n + 1, 0);
   col_.clear();
+  first_.clear();
   tangential_.clear();
   rolling_.clear();
   touching_.clear();
@@ -294,6 +295,14 @@ void NeighborList::build(const Particles& p, int threads) {
     }
   }
   for (std::size_t i = 1; i <= n; ++i) row_start_[i] += row_start_[i - 1];
+  fill_first();
+}
+
+void NeighborList::fill_first() {
+  if (col_.size() > first_.capacity()) first_.reserve(col_.size() + col_.size() / 4);  // as the history arrays
+  first_.resize(col_.size());
+  for (std::size_t i = 0; i + 1 < row_start_.size(); ++i)
+    std::fill(first_.begin() + row_start_[i], first_.begin() + row_start_[i + 1], static_cast<std::int32_t>(i));
 }
 
 void NeighborList::save(BinaryWriter& w) const {
@@ -331,6 +340,7 @@ void NeighborList::load(BinaryReader& r) {
   r.get_vector(pending_);
   r.get(has_pending_);
   r.get(builds_);
+  fill_first();
 }
 
 std::vector<std::pair<int, int>> brute_force_pairs(const Particles& p, double skin) {

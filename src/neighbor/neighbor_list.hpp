@@ -56,6 +56,9 @@ class NeighborList {
   std::size_t pair_count() const { return col_.size(); }
   const std::vector<std::int32_t>& row_start() const { return row_start_; }
   const std::vector<std::int32_t>& col() const { return col_; }
+  // Pair k's first member: the row it lies in. With it the pair loop walks
+  // the pairs as one sequence, not row by row (see pair_forces.cpp).
+  const std::vector<std::int32_t>& first() const { return first_; }
   // Contact history per pair, in two arrays: the tangential spring of every
   // contact and the rolling spring (rolling model C only). Split because the
   // pair loop waits on memory: a run without rolling springs never loads
@@ -87,7 +90,8 @@ class NeighborList {
   double level_ratio_;
   bool valid_ = false;
   int levels_ = 0;
-  std::vector<std::int32_t> row_start_, col_;
+  std::vector<std::int32_t> row_start_, col_, first_;
+  void fill_first();
   std::vector<Vec3> tangential_, rolling_;
   std::vector<std::uint8_t> touching_;
   std::vector<Vec3> x_at_build_;

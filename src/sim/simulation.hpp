@@ -172,7 +172,6 @@ class Simulation {
   std::vector<std::size_t> drift_cut_;  // the threads' shares of the drift: particles cut[t] .. cut[t + 1] - 1
   RangeBalance drift_balance_;          // and their fractions, by the threads' measured speed there
   RangeBalance balance_;              // the threads' shares of the sweep, by their measured speed
-  std::vector<std::uint32_t> row_contacts_;  // per row of the pair list: contacts at the last step, to balance threads
   std::vector<std::size_t> range_contacts_;  // per thread range of the pair loop, then of the wall loop: contacts
   std::vector<double> range_max_ratio_;      // and the deepest overlap / radius
   // Particles per block of a wall's total (wall_forces.cpp): the total
