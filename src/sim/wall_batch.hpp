@@ -38,12 +38,18 @@ class WallBatch {
   void clear() { count_ = 0; }
 
   void stage(std::int32_t i, Vec3 normal, Vec3 cp, Vec3 wall_velocity, double overlap) {
-    const std::size_t c = count_++;
+    stage_if(true, i, normal, cp, wall_velocity, overlap);
+  }
+  // Writes the candidate into the next slot and keeps it only if it touches:
+  // a loop that stages this way has no branch on touching.
+  void stage_if(bool touches, std::int32_t i, Vec3 normal, Vec3 cp, Vec3 wall_velocity, double overlap) {
+    const std::size_t c = count_;
     i_[c] = i;
     cp_[c] = cp;
     nx_[c] = normal.x, ny_[c] = normal.y, nz_[c] = normal.z;
     vx_[c] = wall_velocity.x, vy_[c] = wall_velocity.y, vz_[c] = wall_velocity.z;
     overlap_[c] = overlap;
+    count_ += touches;
   }
 
   // Evaluates every staged contact, writes its new history, and leaves its

@@ -134,6 +134,29 @@ void Simulation::primitive_run(const WallPart& part, std::size_t from, std::size
     contacts += batch.size();
     batch.clear();
   };
+  if (prim.kind == PrimitiveKind::Plane && view.identity) {
+    // A plane in place, the common case (boxes, floors): touch()'s plane
+    // branch inline, and the candidates staged without a branch on touching,
+    // which is as likely as not near a wall (as in the pair loop). The same
+    // numbers as the general loop below.
+    for (std::size_t q = from; q < to; ++q) {
+      const std::size_t i = part.list ? static_cast<std::size_t>(part.list[q]) : q;
+      const Vec3 x = p.x[i];
+      const double r = p.radius[i];
+      const double d = dot(x - prim.point, prim.normal);
+      const bool hit = !(d >= r);
+      Vec3 normal, cp, wall_velocity;
+      wall_side(view, prim.normal, x - prim.normal * d, normal, cp, wall_velocity);
+      batch.stage_if(hit, static_cast<std::int32_t>(i), normal, cp, wall_velocity, r - d);
+      const std::uint8_t was = touching[i];
+      touching[i] = hit;
+      if (was > static_cast<std::uint8_t>(hit)) hist[i] = ContactHistory{};  // ended: forget its history
+      if (batch.full()) apply();
+    }
+    apply();
+    max_ratio = std::max(max_ratio, batch.max_overlap_ratio());
+    return;
+  }
   for (std::size_t q = from; q < to; ++q) {
     const std::size_t i = part.list ? static_cast<std::size_t>(part.list[q]) : q;
     const auto hit = touch(prim, view.local(p.x[i]), p.radius[i]);
