@@ -24,12 +24,20 @@ class RangeBalance {
     if (shares_.size() != static_cast<std::size_t>(ranges)) {
       shares_.assign(ranges, 1.0 / ranges);
       seconds_.assign(ranges, 0.0);
+      work_.assign(ranges, 0.0);
     }
     return shares_;
   }
 
-  // Range t took `s` seconds this step.
-  void record(int t, double s) { seconds_[t] += s; }
+  // Thread t took `s` seconds this step for its range.
+  void record(int t, double s) { record(t, s, shares_[t]); }
+  // Thread t took `s` seconds this step for `work`, a fraction of the whole:
+  // with chunks handed out (chunk_queue.hpp) a thread may do more or less
+  // than its range.
+  void record(int t, double s, double work) {
+    seconds_[t] += s;
+    work_[t] += work;
+  }
   // Range t began at `start` and has just ended.
   void record_since(int t, Clock::time_point start) {
     record(t, std::chrono::duration<double>(Clock::now() - start).count());
@@ -59,7 +67,7 @@ class RangeBalance {
     if (timed && total > 0) {
       std::vector<double>& speed = seconds_;  // reused in place: no allocation in the time step
       double sum = 0;
-      for (std::size_t t = 0; t < shares_.size(); ++t) sum += speed[t] = shares_[t] / seconds_[t];
+      for (std::size_t t = 0; t < shares_.size(); ++t) sum += speed[t] = work_[t] / seconds_[t];
       const double floor = 0.1 / shares_.size();  // never starve a range
       double norm = 0;
       for (std::size_t t = 0; t < shares_.size(); ++t)
@@ -67,11 +75,13 @@ class RangeBalance {
       for (double& s : shares_) s /= norm;
     }
     std::fill(seconds_.begin(), seconds_.end(), 0.0);
+    std::fill(work_.begin(), work_.end(), 0.0);
   }
 
  private:
   std::vector<double> shares_;
   std::vector<double> seconds_;
+  std::vector<double> work_;  // fractions of the whole done, summed like seconds_
 };
 
 }  // namespace demix

@@ -209,20 +209,37 @@ void Simulation::step() {
   // over the threads' shares, so it does not depend on the split.
   // The shares are of particles, set by each thread's measured speed here (as
   // for the pair sweep, range_balance.hpp): the same number of particles took
-  // one thread of the benchmark machine 1.45 times as long as the other.
+  // one thread of the benchmark machine 1.45 times as long as the other. A
+  // thread done with its share takes chunks of the others' (chunk_queue.hpp).
   const bool check = nlist_.covers(p);
   const int shares = n > 4096 ? std::max(threads_, 1) : 1;
   if (step_ % 50 == 0) drift_balance_.update();
   drift_balance_.cut(shares, n, 64, drift_cut_);  // at multiples of 64: whole vectors
   drift_moved_.assign(shares, 0);
+  constexpr std::size_t kDriftChunk = 512;  // a few microseconds of the dense bed's drift
+  if (shares > 1) drift_chunks_.reset(drift_cut_, kDriftChunk);
   parallel_for(shares, static_cast<std::size_t>(shares), [&](std::size_t s) {
     const auto start = RangeBalance::Clock::now();
     const auto run = check ? kick<true, true> : kick<true, false>;
-    const int moved = run(drift_cut_[s], drift_cut_[s + 1], &p.x.data()->x, &p.v.data()->x, &p.omega.data()->x,
-                          &p.force.data()->x, &p.torque.data()->x, kick_lin_.data(), kick_ang_.data(), dt_,
-                          check ? &nlist_.positions_at_build()->x : nullptr, nlist_.moved_limit2());
+    auto drift = [&](std::size_t begin, std::size_t end) {
+      return run(begin, end, &p.x.data()->x, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
+                 &p.torque.data()->x, kick_lin_.data(), kick_ang_.data(), dt_,
+                 check ? &nlist_.positions_at_build()->x : nullptr, nlist_.moved_limit2());
+    };
+    if (shares == 1) {
+      drift_moved_[s] = static_cast<char>(drift(0, n));
+      return;
+    }
+    int moved = 0;
+    std::size_t begin, end, done = 0;
+    while (drift_chunks_.next(s, begin, end)) {
+      moved |= drift(begin, end);
+      done += end - begin;
+    }
     drift_moved_[s] = static_cast<char>(moved);
-    if (shares > 1) drift_balance_.record_since(static_cast<int>(s), start);
+    drift_balance_.record(static_cast<int>(s),
+                          std::chrono::duration<double>(RangeBalance::Clock::now() - start).count(),
+                          static_cast<double>(done) / static_cast<double>(n));
   });
   time_ += dt_;
   ++step_;

@@ -17,6 +17,7 @@
 #include "measure/snapshot.hpp"
 #include "material/material_table.hpp"
 #include "neighbor/neighbor_list.hpp"
+#include "sim/chunk_queue.hpp"
 #include "sim/range_balance.hpp"
 #include "state/particles.hpp"
 #include "walls/wall.hpp"
@@ -171,6 +172,7 @@ class Simulation {
   std::vector<char> drift_moved_;     // per thread share of the drift: a particle moved too far
   std::vector<std::size_t> drift_cut_;  // the threads' shares of the drift: particles cut[t] .. cut[t + 1] - 1
   RangeBalance drift_balance_;          // and their fractions, by the threads' measured speed there
+  ChunkQueue drift_chunks_;             // the shares' chunks, taken by whichever thread is free
   RangeBalance balance_;              // the threads' shares of the sweep, by their measured speed
   std::vector<std::size_t> range_contacts_;  // per thread range of the pair loop, then of the wall loop: contacts
   std::vector<double> range_max_ratio_;      // and the deepest overlap / radius
@@ -185,6 +187,7 @@ class Simulation {
   static constexpr std::size_t kWallRun = 2048;
   std::vector<std::size_t> wall_cut_;  // the threads' ranges of the wall loop: particles cut[t] .. cut[t + 1] - 1
   RangeBalance wall_balance_;          // and their fractions, by the threads' measured speeds there
+  ChunkQueue wall_chunks_;             // the ranges' runs, taken by whichever thread is free
   std::vector<WallPart> wall_parts_;
   std::vector<WallBlockSum> wall_block_sums_;  // [part * blocks + block]
   std::vector<std::vector<std::int32_t>> wall_candidates_;  // [primitive]: particles near it

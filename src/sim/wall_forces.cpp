@@ -219,12 +219,16 @@ bool Simulation::wall_forces(double history_dt, bool kick) {
   const int ranges = threads_ > 1 && n > 1000 ? threads_ : 1;
   if (step_ % 50 == 0) wall_balance_.update();
   wall_balance_.cut(ranges, n, kWallBlock, wall_cut_);
+  // Runs of the ranges, taken by whichever thread is free (chunk_queue.hpp);
+  // a range starts at a block, so every run is whole blocks.
+  wall_chunks_.reset(wall_cut_, kWallRun);
   range_contacts_.assign(ranges, 0);
   range_max_ratio_.assign(ranges, 0.0);
   parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
     const auto start = RangeBalance::Clock::now();
-    for (std::size_t lo = wall_cut_[t]; lo < wall_cut_[t + 1]; lo += kWallRun) {
-      const std::size_t hi = std::min(wall_cut_[t + 1], lo + kWallRun);
+    std::size_t lo, hi, done = 0;
+    while (wall_chunks_.next(t, lo, hi)) {
+      done += hi - lo;
       for (std::size_t q = 0; q < parts; ++q) {
         const WallPart& part = wall_parts_[q];
         std::size_t from = lo, to = hi;
@@ -240,7 +244,9 @@ bool Simulation::wall_forces(double history_dt, bool kick) {
       }
       if (fuse) second_half_kick(lo, hi);
     }
-    if (ranges > 1) wall_balance_.record_since(static_cast<int>(t), start);
+    if (ranges > 1)
+      wall_balance_.record(static_cast<int>(t), std::chrono::duration<double>(RangeBalance::Clock::now() - start).count(),
+                           static_cast<double>(done) / static_cast<double>(n));
   });
   std::size_t contacts = 0;
   double max_ratio = 0;
