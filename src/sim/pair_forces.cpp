@@ -140,21 +140,27 @@ void Simulation::particle_forces(double history_dt) {
       torque[i] = {};
     }
     // Stage the touching pairs without a branch on touching (it is as likely
-    // as not, so a branch would be mispredicted half the time).
-    for (std::int32_t k = row[hi]; k-- > row[lo];) {
-      const std::int32_t i = first[k], j = column[k];
-      const double rsum = radius[i] + radius[j];
-      const bool in = norm2(x[i] - x[j]) < rsum * rsum;
-      __builtin_prefetch(&tangent_history[k], 1);  // read by the batch soon: 4 % on the dense bed
-      si[staged] = i;
-      sj[staged] = j;
-      sk[staged] = k;
-      staged += in;
-      const std::uint8_t was = live[k];
-      live[k] = in;
-      if (was > static_cast<std::uint8_t>(in)) {  // ended: forget its history
-        tangent_history[k] = {};
-        rolling_history[k] = {};
+    // as not, so a branch would be mispredicted half the time), in stretches
+    // too short to fill the batch, so that no pair tests the batch's room.
+    const std::int32_t k_lo = row[lo];
+    for (std::int32_t k = row[hi]; k > k_lo;) {
+      const std::int32_t stretch_end = std::max(k_lo, k - static_cast<std::int32_t>(PairBatch::kCapacity - staged));
+      for (; k > stretch_end;) {
+        --k;
+        const std::int32_t i = first[k], j = column[k];
+        const double rsum = radius[i] + radius[j];
+        const bool in = norm2(x[i] - x[j]) < rsum * rsum;
+        __builtin_prefetch(&tangent_history[k], 1);  // read by the batch soon: 4 % on the dense bed
+        si[staged] = i;
+        sj[staged] = j;
+        sk[staged] = k;
+        staged += in;
+        const std::uint8_t was = live[k];
+        live[k] = in;
+        if (was > static_cast<std::uint8_t>(in)) {  // ended: forget its history
+          tangent_history[k] = {};
+          rolling_history[k] = {};
+        }
       }
       if (staged == PairBatch::kCapacity) {
         apply(staged);
