@@ -11,28 +11,26 @@
 namespace demix {
 namespace {
 
+// Thread t's next chunk is begin .. end - 1.
+void expect_next(ChunkQueue& q, std::size_t t, std::size_t begin, std::size_t end) {
+  std::size_t b = 0, e = 0;
+  ASSERT_TRUE(q.next(t, b, e)) << "thread " << t;
+  EXPECT_EQ(b, begin) << "thread " << t;
+  EXPECT_EQ(e, end) << "thread " << t;
+}
+
 TEST(ChunkQueue, OwnRangeFromTheFrontThenOthersFromTheBack) {
   ChunkQueue q;
   q.reset({0, 10, 25}, 4);  // range 0: 0-3, 4-7, 8-9; range 1: 10-13, 14-17, 18-21, 22-24
-  std::size_t b, e;
-  ASSERT_TRUE(q.next(0, b, e));
-  EXPECT_EQ(b, 0u);
-  EXPECT_EQ(e, 4u);
-  ASSERT_TRUE(q.next(1, b, e));
-  EXPECT_EQ(b, 10u);
-  ASSERT_TRUE(q.next(0, b, e));
-  EXPECT_EQ(b, 4u);
-  ASSERT_TRUE(q.next(0, b, e));
-  EXPECT_EQ(b, 8u);
-  EXPECT_EQ(e, 10u);  // a range's last chunk stops at the range's end
+  expect_next(q, 0, 0, 4);
+  expect_next(q, 1, 10, 14);
+  expect_next(q, 0, 4, 8);
+  expect_next(q, 0, 8, 10);  // a range's last chunk stops at the range's end
   // Range 0 is done: thread 0 now takes range 1's last chunks.
-  ASSERT_TRUE(q.next(0, b, e));
-  EXPECT_EQ(b, 22u);
-  EXPECT_EQ(e, 25u);
-  ASSERT_TRUE(q.next(1, b, e));
-  EXPECT_EQ(b, 14u);
-  ASSERT_TRUE(q.next(0, b, e));
-  EXPECT_EQ(b, 18u);
+  expect_next(q, 0, 22, 25);
+  expect_next(q, 1, 14, 18);
+  expect_next(q, 0, 18, 22);
+  std::size_t b, e;
   EXPECT_FALSE(q.next(1, b, e));
   EXPECT_FALSE(q.next(0, b, e));
 }

@@ -4,9 +4,9 @@
 // Each thread takes the chunks of its own range from the front; a thread done
 // with its own takes the others' last chunks. The ranges are cut by the
 // threads' measured speeds (range_balance.hpp), but a virtual machine's core
-// can slow down for one step: on the 2-core benchmark machine the threads of
-// one step ended their drift 8 us apart on average, and their wall loop 14 us,
-// each of every step's 690 us.
+// can slow down for one step: on the 2-core benchmark machine the two threads'
+// times of one step differed by 14 us on average in the drift and by 8 us in
+// the wall loop, of every step's 690 us.
 //
 // Which thread does a chunk never changes what the chunk computes: the loops
 // that use this add nothing across chunks, or sum per block of particles and

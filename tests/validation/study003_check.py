@@ -50,7 +50,7 @@ import json
 import os
 import subprocess
 
-from checks import entry, report, run_demix
+from checks import entry, mean as average, report, run_demix
 
 
 def last_rows(path):
@@ -78,7 +78,7 @@ def main(demix, root, out):
     assert "\nseed = 3\n" in text, "quick.toml's seed line changed; update this check"
     others = []
     for seed in (4, 5):
-        path = os.path.join(out + f"_seed{seed}.toml")
+        path = out + f"_seed{seed}.toml"
         with open(path, "w") as f:
             f.write(text.replace("\nseed = 3\n", f"\nseed = {seed}\n"))
         others.append((seed, out + f"_seed{seed}", subprocess.Popen(
@@ -89,9 +89,9 @@ def main(demix, root, out):
             raise SystemExit(f"study003: the run of seed {seed} failed")
     probes = os.path.join(out, "probes")
     grids, t_heap = heap_grids(out)
-    mean = {g: sum(v) / len(v) for g, v in grids.items()}
-    seeds = [(3, mean)] + [(seed, {g: sum(v) / len(v) for g, v in heap_grids(o)[0].items()}) for seed, o, _ in others]
-    over = {g: sum(m[g] for _, m in seeds) / len(seeds) for g in ("radial", "circumferential")}
+    mean = {g: average(v) for g, v in grids.items()}
+    seeds = [(3, mean)] + [(seed, {g: average(v) for g, v in heap_grids(o)[0].items()}) for seed, o, _ in others]
+    over = {g: average([m[g] for _, m in seeds]) for g in ("radial", "circumferential")}
     per_seed = "; ".join(f"seed {s}: {m['radial']:.3f} against {m['circumferential']:.3f}" for s, m in seeds)
     with open(os.path.join(probes, "si_hopper.json")) as f:
         kpi1 = json.load(f)
