@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Angle of repose by particle shape: heaps poured onto a rough floor from the
-same feed, of spheres and of three-sphere clumps of the same volume-equivalent
-diameter, density and contact parameters (sliding friction 0.5, a little
+same feed, of spheres, of three-sphere clumps and of superquadrics (n = 4.55
+and 10.05, equal half-axes) of the same volume-equivalent diameter, density
+and contact parameters (sliding friction 0.5, a little
 rolling resistance, 0.1, so that the spheres' heap comes to rest).
 Non-spherical grains resist rolling by their shape and stand steeper (Zhou,
 Xu, Yu & Zulli 2001, Powder Technol. 125, give the trend for spheres: the
@@ -14,7 +15,14 @@ through the annuli from 25 % to 75 % of the heap's radius (where the flank is
 straight; the apex is rounded and the toe spreads). Asserted: each heap is a
 heap (taller than 4 diameters), its flank fits a line (residual below 1.5
 diameters), and the clump heap is at least 5 degrees steeper than the sphere
-heap (observed: README of examples/shapes).
+heap, and both superquadric heaps (n = 4.55 and n = 10.05) at least 3 degrees
+steeper than the sphere heap (flat faces resist rolling; study 002 finds
+blocky particles slower in a drum's flowing layer for the same reason).
+Not asserted: the order between n = 4.55 and n = 10.05. Measured once:
+spheres 14.8, clumps 27.9, n = 4.55 22.1, n = 10.05 20.9 degrees. A 0.2 kg
+heap's flank spans 4 to 6 annuli, which resolves a 5-degree step but not the
+one or two degrees the literature reports between moderately and very blocky
+grains; a larger heap (its own run, not this check) would be needed.
 
 usage: repose_check.py <demix> <repo root> <scratch dir>"""
 import csv
@@ -74,6 +82,12 @@ name = "settle"
 end = {{ time = 0.6 }}
 """
 
+SQ = """[species.shape]
+type = "superquadric"
+half_axes = [1.0, 1.0, 1.0]
+n = {n}
+"""
+
 CLUMP = """[species.shape]
 type = "clump"
 spheres = [[-1.1, 0.0, 0.0, 1.0], [0.0, 0.0, 0.0, 1.0], [0.55, 0.9526, 0.0, 1.0]]
@@ -107,15 +121,20 @@ def main(demix, root, out):
     d = 0.004
     results = {}
     procs = []
-    for what, shape in (("spheres", ""), ("clumps", CLUMP)):
-        path = f"{out}_{what}.toml"
-        with open(path, "w") as f:
-            f.write(SCENARIO.format(what=what, shape=shape))
-        procs.append((what, subprocess.Popen([demix, "run", path, "--out", f"{out}_{what}", "--quiet", "--threads", "1",
-                                              "--overwrite"])))
+    kinds = (("spheres", ""), ("clumps", CLUMP), ("superquadrics_n4.55", SQ.format(n=4.55)),
+             ("superquadrics_n10.05", SQ.format(n=10.05)))
     checks = []
-    for what, p in procs:
-        checks.append((p.wait() == 0, f"the {what} heap ran"))
+    for k in range(0, len(kinds), 2):  # two at a time on two cores
+        pair = []
+        for what, shape in kinds[k:k + 2]:
+            path = f"{out}_{what}.toml"
+            with open(path, "w") as f:
+                f.write(SCENARIO.format(what=what, shape=shape))
+            pair.append((what, subprocess.Popen([demix, "run", path, "--out", f"{out}_{what}", "--quiet", "--threads",
+                                                 "1", "--overwrite"])))
+        for what, p in pair:
+            checks.append((p.wait() == 0, f"the {what} heap ran"))
+            procs.append((what, p))
     for what, _ in procs:
         results[what] = heap_angle(os.path.join(f"{out}_{what}", "final_state.csv"), d)
         angle, height, resid, n = results[what]
@@ -123,7 +142,11 @@ def main(demix, root, out):
         checks.append((height > 4 * d, f"the {what} heap is {height / d:.1f} diameters high (> 4)"))
         checks.append((resid < 1.5 * d and n >= 4, f"the {what} flank is straight: residual {resid / d:.2f} d over {n} annuli"))
     a_s, a_c = results["spheres"][0], results["clumps"][0]
+    a_4, a_10 = results["superquadrics_n4.55"][0], results["superquadrics_n10.05"][0]
     checks.append((a_c >= a_s + 5, f"clumps stand steeper: {a_c:.1f} deg against {a_s:.1f} deg for spheres (>= 5 deg more)"))
+    checks.append((a_4 >= a_s + 3, f"superquadrics n = 4.55 stand steeper than spheres: {a_4:.1f} deg against {a_s:.1f} (>= 3 deg more)"))
+    checks.append((a_10 >= a_s + 3, f"superquadrics n = 10.05 stand steeper than spheres: {a_10:.1f} deg against {a_s:.1f} (>= 3 deg more)"))
+    print(f"repose: n = 10.05 against n = 4.55: {a_10:.1f} against {a_4:.1f} deg (reported, not asserted)")
     return report("repose", checks)
 
 
