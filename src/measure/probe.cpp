@@ -81,6 +81,7 @@ std::unique_ptr<Probe> make_probe(const ProbeSpec& spec, const std::string& dir)
   if (auto p = make_segregation_probe(spec, dir)) return p;
   if (auto p = make_contact_probe(spec, dir)) return p;
   if (auto p = make_flow_probe(spec, dir)) return p;
+  if (auto p = make_coarse_grain_probe(spec, dir)) return p;
   throw std::logic_error("make_probe: measure without a probe");
 }
 

@@ -9,6 +9,7 @@
 
 #include "fill/region.hpp"
 #include "measure/binning.hpp"
+#include "measure/coarse_grain.hpp"
 
 namespace demix {
 
@@ -25,6 +26,7 @@ enum class Measure {
   RadialArea,      // study 002: normalised radial area
   FlowingLayer,    // study 002: speeds of species pairs in the flowing layer
   Discharge,       // studies 000/001: mass flow and fines fraction of the stream
+  CoarseGrain,     // continuum fields on a grid (measure/coarse_grain.hpp)
 };
 
 struct ProbeSpec {
@@ -56,7 +58,11 @@ struct ProbeSpec {
   double speed_threshold = 0;       // flowing_layer: m/s relative to the rigid rotation
   double reference_time = -1;       // radial_area: reference instant (< 0: the last sample)
   Vec3 outlet_point, outlet_normal{0, 0, -1};  // discharge: plane; normal points out of the device
-  bool contacts_needed() const { return measure == Measure::Contacts || measure == Measure::ForceChains; }
+  CoarseGrainSpec coarse_grain;     // coarse_grain
+  bool contacts_needed() const {
+    return measure == Measure::Contacts || measure == Measure::ForceChains ||
+           (measure == Measure::CoarseGrain && coarse_grain.stress);
+  }
 };
 
 }  // namespace demix

@@ -9,5 +9,6 @@ namespace demix {
 std::unique_ptr<Probe> make_segregation_probe(const ProbeSpec& spec, const std::string& dir);
 std::unique_ptr<Probe> make_contact_probe(const ProbeSpec& spec, const std::string& dir);
 std::unique_ptr<Probe> make_flow_probe(const ProbeSpec& spec, const std::string& dir);
+std::unique_ptr<Probe> make_coarse_grain_probe(const ProbeSpec& spec, const std::string& dir);
 
 }  // namespace demix

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "measure/coarse_grain_parse.hpp"
 #include "scenario/parse_parts.hpp"
 
 namespace demix::parse {
@@ -18,6 +19,7 @@ const std::vector<std::pair<std::string, Measure>> kMeasures = {
     {"force_chains", Measure::ForceChains}, {"trajectories", Measure::Trajectories},
     {"annuli", Measure::Annuli},            {"radial_area", Measure::RadialArea},
     {"flowing_layer", Measure::FlowingLayer}, {"discharge", Measure::Discharge},
+    {"coarse_grain", Measure::CoarseGrain},
 };
 
 Vec3 direction(const TomlReader& t, const std::string& key, Vec3 fallback) {
@@ -217,6 +219,15 @@ ProbeSpec probe(const TomlReader& t, const Scenario& s) {
       o.finish();
       break;
     }
+    case Measure::CoarseGrain:
+      if (t.has("species")) {
+        p.species = species_list(t, m, 0, "the species whose share of the solid volume is written");
+      } else {
+        for (int k = 0; k < m.count(); ++k)
+          if (m.species(k).density > 0) p.species.push_back(k);  // particle species (walls have none)
+      }
+      p.coarse_grain = parse_coarse_grain(t, m.count());
+      break;
   }
   t.finish({"stages"});
   return p;
