@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "fmt/format.h"
 #include "compare_command.hpp"
+#include "continuum_command.hpp"
 #include "run/analyze.hpp"
 #include "run/run.hpp"
 #include "scenario/scenario.hpp"
@@ -130,12 +131,15 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("--out", out, "where the figures go (default: beside the CSV files)");
   CompareOptions cmp;
   auto* compare_cmd = add_compare_command(app, cmp);
+  ContinuumOptions continuum;
+  add_continuum_commands(app, continuum);
   CLI11_PARSE(app, argc, argv);
   try {
     if (*check_cmd) return check(file);
     if (*analyze_cmd) return analyze(file, run_dir, out);
     if (*plot_cmd) return plot(plot_dir, out);
     if (*compare_cmd) return run_compare(cmp);
+    if (int status = 0; run_continuum_command(continuum, status)) return status;
     if (out.empty() && resume_dir.empty()) {
       std::fprintf(stderr, "error: give --out DIR for a new run or --resume DIR to continue one\n");
       return 2;

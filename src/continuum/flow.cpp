@@ -91,17 +91,20 @@ std::vector<double> shear_from_faces(const Grid& g, const Flow& f) {
   return rate;
 }
 
+// y(t) on a time table: linear between the points, constant beyond them.
+double table(const std::vector<double>& x, const std::vector<double>& y, double t) {
+  if (t <= x.front()) return y.front();
+  if (t >= x.back()) return y.back();
+  const auto it = std::upper_bound(x.begin(), x.end(), t);
+  const std::size_t b = static_cast<std::size_t>(it - x.begin()), a = b - 1;
+  return y[a] + (t - x[a]) / (x[b] - x[a]) * (y[b] - y[a]);
+}
+
 }  // namespace
 
-double Flow::scale(double t) const {
-  if (scale_time.empty()) return 1.0;
-  if (t <= scale_time.front()) return scale_value.front();
-  if (t >= scale_time.back()) return scale_value.back();
-  const auto it = std::upper_bound(scale_time.begin(), scale_time.end(), t);
-  const std::size_t b = static_cast<std::size_t>(it - scale_time.begin()), a = b - 1;
-  const double s = (t - scale_time[a]) / (scale_time[b] - scale_time[a]);
-  return scale_value[a] + s * (scale_value[b] - scale_value[a]);
-}
+double Flow::scale(double t) const { return scale_time.empty() ? 1.0 : table(scale_time, scale_value, t); }
+
+double Flow::target_outflow(double t) const { return outflow_time.empty() ? 0.0 : table(outflow_time, outflow_rate, t); }
 
 Flow stream_function_flow(const Grid& g, const std::function<double(double, double)>& psi, FlowKind kind) {
   check_grid(g);
@@ -234,6 +237,36 @@ Flow nedderman_tuzun_flow(const Grid& g, const SiloShape& s, double B, double ra
   for (int i = 0; i < nx; ++i) f.fz[i + nx * kout] = fz[i + nx * kout];
   f.shear_rate = shear_from_faces(g, f);
   return f;
+}
+
+void set_rising_across_flow(const Grid& g, Flow& f, double up_x, double up_z) {
+  const int n = g.cells(), cx = g.nx + 1;
+  f.up_x.assign(n, up_x);
+  f.up_z.assign(n, up_z);
+  std::vector<double> ux(n, 0.0), uz(n, 0.0);
+  double fastest = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int i = 0; i < g.nx; ++i) {
+      const int c = g.cell(i, k);
+      // Velocities (or solid fluxes per area) on the cell's faces, averaged.
+      const double al = g.area_x(i), ar = g.area_x(i + 1), az = g.area_z(i);
+      const double ul = al > 0 ? f.fx[i + cx * k] / al : 0.0, ur = f.fx[i + 1 + cx * k] / ar;
+      ux[c] = al > 0 ? 0.5 * (ul + ur) : ur;
+      uz[c] = 0.5 * (f.fz[i + g.nx * k] + f.fz[i + g.nx * (k + 1)]) / az;
+      fastest = std::max(fastest, std::hypot(ux[c], uz[c]));
+    }
+  const double still = 1e-3 * fastest;
+  for (int k = 0; k < g.nz; ++k)
+    for (int i = 0; i < g.nx; ++i) {
+      const int c = g.cell(i, k);
+      const double u = ux[c], w = uz[c];
+      const double speed = std::hypot(u, w);
+      if (!(speed > still)) continue;
+      double ex = -w / speed, ez = u / speed;  // the velocity turned by 90 degrees
+      if (ex * up_x + ez * up_z < 0) ex = -ex, ez = -ez;
+      f.up_x[c] = ex;
+      f.up_z[c] = ez;
+    }
 }
 
 std::vector<double> divergence(const Grid& g, const Flow& f) {

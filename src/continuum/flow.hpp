@@ -29,10 +29,19 @@ struct Flow {
   FlowKind kind = FlowKind::None;
   std::vector<double> fx, fz;      // face volume fluxes (m^3/s), positive along +x and +z
   std::vector<double> shear_rate;  // per cell (1/s); empty: zero everywhere
+  // The rising direction per cell (unit (x, z)); empty: the transport's `up` everywhere.
+  std::vector<double> up_x, up_z;
   // A time table that scales the fluxes and shear rates (a discharge whose rate
   // changes): linear between the points, constant beyond them; empty: 1.
   std::vector<double> scale_time, scale_value;
   double scale(double t) const;
+  // Or a discharge held at a solid volume rate (m^3/s, a time table like the
+  // scale's): the fluxes are scaled at every step so that what leaves through
+  // the open faces is this rate, up to `scale_cap` times the fluxes as built
+  // (a silo nearly empty cannot keep its rate).
+  std::vector<double> outflow_time, outflow_rate;
+  double scale_cap = 10;
+  double target_outflow(double t) const;
 };
 
 // Faces from a stream function at the cell corners, psi(x, z). Cartesian:
@@ -76,6 +85,12 @@ Flow nedderman_tuzun_flow(const Grid& g, const SiloShape& s, double B, double ra
 // the largest cell throughput) in `residual`.
 Flow projected_flow(const Grid& g, const std::vector<double>& solid_fraction, const std::vector<double>& ux,
                     const std::vector<double>& uz, const std::vector<double>& shear_rate, double* residual = nullptr);
+
+// Per cell, the unit direction across the local flow on the side of `up`
+// (Gray & Thornton 2005 and Fan et al. 2014 segregate normal to the flow):
+// perpendicular to the cell's mean velocity from its faces; `up` itself
+// where the speed is below a thousandth of the largest.
+void set_rising_across_flow(const Grid& g, Flow& f, double up_x, double up_z);
 
 // Net outflow of each cell (m^3/s) under the fluxes (for the tests and the
 // projection): sum of face fluxes leaving the cell minus those entering.

@@ -39,6 +39,8 @@ Solver::Solver(Grid g, Flow f, Transport t, SolverOptions o)
     throw std::invalid_argument("the flow's faces do not match the grid");
   if (flow_.shear_rate.empty()) flow_.shear_rate.assign(n, 0.0);
   if (static_cast<int>(flow_.shear_rate.size()) != n) throw std::invalid_argument("the shear rate does not match the grid");
+  if (!flow_.up_x.empty() && (static_cast<int>(flow_.up_x.size()) != n || static_cast<int>(flow_.up_z.size()) != n))
+    throw std::invalid_argument("the rising directions do not match the grid");
   if (!(options_.cfl >= 0 && options_.cfl <= 1)) throw std::invalid_argument("cfl must be in (0, 1]");
   volume_.resize(n);
   for (int k = 0; k < nz; ++k)
@@ -271,11 +273,19 @@ void Solver::rates(const std::vector<double>& phi, double t) {
   std::fill(capacity_.begin(), capacity_.end(), 0.0);
   std::fill(out_rate_.begin(), out_rate_.end(), 0.0);
   std::fill(in_rate_.begin(), in_rate_.end(), 0.0);
-  const double scale = flow_.scale(t);
   const bool mixture = flow_.kind == FlowKind::Mixture;
   const bool muscl = options_.scheme == Scheme::Muscl;
   const double* conc = conc_.data();
   const double* total = total_.data();
+  double scale = flow_.scale(t);
+  if (!flow_.outflow_time.empty()) {
+    // Held discharge: what would leave at the fluxes as built, scaled to the target.
+    double out = 0;
+    for (const OpenFace& o : open_)
+      if (o.outflux > 0) out += mixture ? o.outflux * total[o.c] : o.outflux;
+    const double target = flow_.target_outflow(t);
+    scale = out > 0 ? std::min(target / out, flow_.scale_cap) : flow_.scale_cap;
+  }
   // Face values: the cell values (upwind) or the reconstructed ones (muscl).
   const double* west = muscl ? face_[0].data() : conc;
   const double* east = muscl ? face_[1].data() : conc;
@@ -294,6 +304,10 @@ void Solver::rates(const std::vector<double>& phi, double t) {
   const double* fx = flow_.fx.data();
   const double* fz = flow_.fz.data();
   const double ex = transport_.up_x, ez = transport_.up_z, dx = grid_.dx, dz = grid_.dz;
+  // The rising direction per cell when the flow sets it (across the flow), else one for all.
+  const bool local_up = !flow_.up_x.empty();
+  const double* upx = flow_.up_x.data();
+  const double* upz = flow_.up_z.data();
   for (int kz = 0; kz < nz; ++kz) {
     const int row = kz * nx;
     // Odd faces, then even ones: consecutive faces of a pass share no cell,
@@ -302,13 +316,15 @@ void Solver::rates(const std::vector<double>& phi, double t) {
       for (int i = first; i < nx; i += 2) {
         const int a = row + i - 1, b = a + 1;
         if (!(inside[a] & inside[b]) || (total[a] <= kEmpty && total[b] <= kEmpty)) continue;
-        face(a, b, fx[i + cx * kz], area_x_[i], area_x_[i] / dx, ex, east + a * NS, west + b * NS);
+        const double e = local_up ? 0.5 * (upx[a] + upx[b]) : ex;
+        face(a, b, fx[i + cx * kz], area_x_[i], area_x_[i] / dx, e, east + a * NS, west + b * NS);
       }
     if (kz + 1 == nz) break;
     for (int i = 0; i < nx; ++i) {
       const int a = row + i, b = a + nx;
       if (!(inside[a] & inside[b]) || (total[a] <= kEmpty && total[b] <= kEmpty)) continue;
-      face(a, b, fz[i + nx * (kz + 1)], area_z_[i], area_z_[i] / dz, ez, north + a * NS, south + b * NS);
+      const double e = local_up ? 0.5 * (upz[a] + upz[b]) : ez;
+      face(a, b, fz[i + nx * (kz + 1)], area_z_[i], area_z_[i] / dz, e, north + a * NS, south + b * NS);
     }
   }
   double inflow_total = 0;
