@@ -24,6 +24,7 @@ kind is recognised by the header of NAME.csv. Figures:
   radial_area      NAME.png: normalised radial area over time
   flowing_layer    NAME.png: flowing-layer speeds and their difference, NAME.json summary
   discharge        NAME.png: mass flow rate; fines fraction against discharged mass
+  coarse_grain, and the files of demix solve and demix fit: see plot_continuum.py
 
 A run's timeseries.csv is left to plot_heights.py; force-chain .vtp files are
 for ParaView. A file that cannot be read is skipped with a warning. Exit
@@ -42,6 +43,8 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
+
+import plot_continuum  # noqa: E402  (continuum models and coarse-grained fields)
 
 plt.rcParams.update({"figure.figsize": (7, 4.5), "font.size": 11, "legend.fontsize": 9,
                      "axes.grid": True, "grid.alpha": 0.3})
@@ -404,7 +407,7 @@ KINDS = [
     ("time_s,normalised_radial_area", [("", plot_radial_area)]),
     ("time_s,layer_count_", [("", plot_flowing_layer)]),
     ("time_s,discharged_mass_kg,mass_flow_kg_s,", [("", plot_discharge)]),
-]
+] + plot_continuum.KINDS
 
 
 def plot_folder(src, dst):

@@ -383,3 +383,51 @@ TEST(Flow, StreamFunctionFacesAreDivergenceFreeInBothGeometries) {
 
 }  // namespace
 }  // namespace demix::continuum
+
+namespace demix::continuum {
+namespace {
+
+// Blocks of rows fixed whatever the thread count: 1 and 3 threads give the
+// same bits (a silo discharge on rings, muscl, with segregation and diffusion).
+TEST(ContinuumThreads, AnyThreadCountGivesTheSameBits) {
+  Grid g;
+  g.geometry = Geometry::Axisymmetric;
+  g.nx = 12;
+  g.nz = 30;
+  g.dx = 0.005;
+  g.dz = 0.005;
+  SiloShape shape;
+  shape.r_outlet = 0.015;
+  shape.radius = 0.06;
+  shape.hopper_half_angle_deg = 30;
+  shape.top = 0.15;
+  g.inside.assign(g.cells(), 0);
+  for (int k = 0; k < g.nz; ++k)
+    for (int i = 0; i < g.nx; ++i) g.inside[g.cell(i, k)] = g.x_face(i) < shape.wall_radius(g.zc(k));
+  const Flow f = nedderman_tuzun_flow(g, shape, 0.01, 2e-4);
+  Transport t;
+  t.pairs = {{1, 0, 0.01, 1e-3}};
+  t.diffusion = 1e-6;
+  std::vector<std::vector<double>> phi(2, std::vector<double>(g.cells(), 0.0));
+  for (int c = 0; c < g.cells(); ++c)
+    if (g.is_inside(c)) {
+      phi[0][c] = 0.6 * (c % 7) / 7.0;
+      phi[1][c] = 0.6 - phi[0][c];
+    }
+  std::vector<double> result[2];
+  for (int run = 0; run < 2; ++run) {
+    SolverOptions o;
+    o.scheme = Scheme::Muscl;
+    o.threads = run == 0 ? 1 : 3;
+    Solver s(g, f, t, o);
+    s.set_state(phi);
+    s.advance_to(0.3);
+    for (int c = 0; c < g.cells(); ++c) result[run].push_back(s.phi(0, c));
+    result[run].push_back(s.outflow()[0]);
+  }
+  ASSERT_EQ(result[0].size(), result[1].size());
+  for (std::size_t k = 0; k < result[0].size(); ++k) EXPECT_EQ(result[0][k], result[1][k]) << k;
+}
+
+}  // namespace
+}  // namespace demix::continuum

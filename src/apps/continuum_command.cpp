@@ -14,15 +14,20 @@ void add_continuum_commands(CLI::App& app, ContinuumOptions& o) {
   o.solve = app.add_subcommand("solve", "run a continuum segregation model file (docs/continuum.md)");
   o.solve->add_option("model", o.file, "model file (TOML)")->required();
   o.solve->add_option("--out", o.out, "output folder")->required();
+  o.solve->add_option("--threads", o.threads, "threads for the solver (the same results for any count)")
+      ->check(CLI::PositiveNumber);
   o.fit = app.add_subcommand("fit", "fit a continuum model's parameters to data, then predict other cases (docs/continuum.md)");
   o.fit->add_option("file", o.file, "fit file (TOML)")->required();
   o.fit->add_option("--out", o.out, "output folder")->required();
+  o.fit->add_option("--threads", o.threads, "threads for each solve (the same results for any count)")
+      ->check(CLI::PositiveNumber);
 }
 
 bool run_continuum_command(const ContinuumOptions& o, int& status) {
   using namespace demix::continuum;
   if (o.solve && *o.solve) {
-    const ModelConfig m = load_model(o.file);
+    ModelConfig m = load_model(o.file);
+    m.options.threads = o.threads;
     const ModelRun r = run_model(m);
     const std::string tmp = o.out + ".partial";
     std::error_code ec;
@@ -38,7 +43,9 @@ bool run_continuum_command(const ContinuumOptions& o, int& status) {
     return true;
   }
   if (o.fit && *o.fit) {
-    const FitConfig f = load_fit(o.file);
+    FitConfig f = load_fit(o.file);
+    f.model.options.threads = o.threads;
+    for (Prediction& p : f.predictions) p.model.options.threads = o.threads;
     const FitReport rep = run_fit(f, o.out, [&](int it, double rms, const std::vector<double>& p) {
       std::string line = fmt::format("iteration {}: RMS residual {:.4g}", it + 1, rms);
       for (std::size_t k = 0; k < p.size(); ++k) line += fmt::format(", {} {:.4g}", f.parameters[k].label(), p[k]);

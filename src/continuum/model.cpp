@@ -202,6 +202,10 @@ void parse_initial(const TomlReader& t, ModelConfig& m) {
     if (!(layer.top > below)) l.fail("top", "layers go from the bottom up: each 'top' above the last");
     below = layer.top;
     layer.fractions = concentrations(l, "fractions", m.species.size());
+    if (l.has("solid_fraction")) {
+      layer.solid_fraction = l.number("solid_fraction");
+      l.in_range("solid_fraction", layer.solid_fraction, 0, false, 1, false);
+    }
     l.finish();
     i.layers.push_back(layer);
   }
@@ -443,15 +447,17 @@ ModelRun run_model(const ModelConfig& m, const std::vector<double>& extra_times)
         for (int s = 0; s < ns; ++s) phi[s][c] = sum > 0 ? solid * conc[s] / sum : 0.0;
         continue;
       }
-      const double solid = flow_field ? flow_field->solid_fraction[c] : m.initial.solid_fraction;
+      double solid = flow_field ? flow_field->solid_fraction[c] : m.initial.solid_fraction;
       const std::vector<double>* conc = &m.initial.fractions;
       if (!m.initial.layers.empty()) {
-        conc = &m.initial.layers.back().fractions;
+        const Layer* at = &m.initial.layers.back();
         for (const Layer& l : m.initial.layers)
           if (g.zc(k) < l.top) {
-            conc = &l.fractions;
+            at = &l;
             break;
           }
+        conc = &at->fractions;
+        if (at->solid_fraction >= 0) solid = at->solid_fraction;
       }
       for (int s = 0; s < ns; ++s) phi[s][c] = std::min(1.0, solid) * (*conc)[s];
     }

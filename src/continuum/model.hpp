@@ -37,6 +37,7 @@ struct FlowConfig {
 struct Layer {
   double top = 0;                  // m: the layer reaches up to here
   std::vector<double> fractions;   // concentrations
+  double solid_fraction = -1;      // < 0: the [initial] table's
 };
 
 struct InitialConfig {

@@ -1,5 +1,7 @@
 #include "continuum/solver.hpp"
 
+#include "core/parallel.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -11,6 +13,7 @@ namespace {
 
 constexpr int kMaxSpecies = 8;
 constexpr double kEmpty = 1e-14;  // a cell with less solid fraction holds nothing
+constexpr int kBlockRows = 8;     // rows per block of the face sweep: fixed, so that any thread count gives the same bits
 
 // Van Leer's limited slope (van Leer 1974): the harmonic mean of the two
 // one-sided differences when they agree in sign, else zero. Half of it added
@@ -130,7 +133,8 @@ void Solver::reconstruct(const std::vector<double>& phi) {
   const int n = grid_.cells(), nx = grid_.nx, nz = grid_.nz;
   const double* d = transport_.diameter.data();
   const bool need_dbar = transport_.diffusion_shear > 0;
-  for (int c = 0; c < n; ++c) {
+  parallel_for(options_.threads, static_cast<std::size_t>(n), [&](std::size_t cc) {
+    const int c = static_cast<int>(cc);
     const double* p = &phi[static_cast<std::size_t>(c) * NS];
     double s = 0;
     for (int k = 0; k < NS; ++k) s += std::max(p[k], 0.0);
@@ -143,36 +147,54 @@ void Solver::reconstruct(const std::vector<double>& phi) {
       if (need_dbar) db += q[k] * d[k];
     }
     dbar_[c] = db;
-  }
+  });
   if (options_.scheme == Scheme::Upwind) return;
-  auto filled = [&](int c) { return grid_.is_inside(c) && total_[c] > kEmpty; };
-  for (int kz = 0; kz < nz; ++kz)
+  const std::uint8_t* __restrict inside = inside_.data();
+  const double* __restrict total = total_.data();
+  const double* __restrict conc = conc_.data();
+  double* __restrict fw = face_[0].data();
+  double* __restrict fe = face_[1].data();
+  double* __restrict fs = face_[2].data();
+  double* __restrict fn = face_[3].data();
+  auto filled = [&](int c) { return inside[c] && total[c] > kEmpty; };
+  parallel_for(options_.threads, static_cast<std::size_t>(nz), [&](std::size_t row) {
+    const int kz = static_cast<int>(row);
     for (int i = 0; i < nx; ++i) {
-      const int c = grid_.cell(i, kz);
+      const int c = kz * nx + i;
+      const std::size_t at = static_cast<std::size_t>(c) * NS;
+      if (!filled(c)) {
+        for (int k = 0; k < NS; ++k) fw[at + k] = fe[at + k] = fs[at + k] = fn[at + k] = 0;
+        continue;
+      }
       const bool w = i > 0 && filled(c - 1), e = i + 1 < nx && filled(c + 1);
       const bool s = kz > 0 && filled(c - nx), t = kz + 1 < nz && filled(c + nx);
-      const double* q = &conc_[static_cast<std::size_t>(c) * NS];
-      double* out[4] = {&face_[0][c * NS], &face_[1][c * NS], &face_[2][c * NS], &face_[3][c * NS]};
+      const double* q = conc + at;
+      double sw = 0, se = 0, ss = 0, sn = 0;
       for (int k = 0; k < NS; ++k) {
         const double v = q[k];
         const double sx = w && e ? van_leer(v - q[k - NS], q[k + NS] - v) : 0.0;
         const double sz = s && t ? van_leer(v - q[k - NS * nx], q[k + NS * nx] - v) : 0.0;
-        out[0][k] = v - 0.5 * sx;
-        out[1][k] = v + 0.5 * sx;
-        out[2][k] = v - 0.5 * sz;
-        out[3][k] = v + 0.5 * sz;
+        fw[at + k] = v - 0.5 * sx;
+        fe[at + k] = v + 0.5 * sx;
+        fs[at + k] = v - 0.5 * sz;
+        fn[at + k] = v + 0.5 * sz;
+        sw += fw[at + k];
+        se += fe[at + k];
+        ss += fs[at + k];
+        sn += fn[at + k];
       }
       // Each species is limited on its own: renormalise so that the face
       // values sum to one (for two species the limiter's symmetry already does).
-      for (double* f : out) {
-        double sum = 0;
-        for (int k = 0; k < NS; ++k) sum += f[k];
-        if (sum > 0) {
-          const double inv = 1 / sum;
-          for (int k = 0; k < NS; ++k) f[k] *= inv;
-        }
+      const double iw = sw > 0 ? 1 / sw : 0.0, ie = se > 0 ? 1 / se : 0.0, is = ss > 0 ? 1 / ss : 0.0,
+                   in = sn > 0 ? 1 / sn : 0.0;
+      for (int k = 0; k < NS; ++k) {
+        fw[at + k] *= iw;
+        fe[at + k] *= ie;
+        fs[at + k] *= is;
+        fn[at + k] *= in;
       }
     }
+  });
 }
 
 namespace {
@@ -308,7 +330,7 @@ void Solver::rates(const std::vector<double>& phi, double t) {
   const bool local_up = !flow_.up_x.empty();
   const double* upx = flow_.up_x.data();
   const double* upz = flow_.up_z.data();
-  for (int kz = 0; kz < nz; ++kz) {
+  auto x_faces = [&](int kz) {
     const int row = kz * nx;
     // Odd faces, then even ones: consecutive faces of a pass share no cell,
     // so no addition waits for the one before it to be stored.
@@ -319,14 +341,31 @@ void Solver::rates(const std::vector<double>& phi, double t) {
         const double e = local_up ? 0.5 * (upx[a] + upx[b]) : ex;
         face(a, b, fx[i + cx * kz], area_x_[i], area_x_[i] / dx, e, east + a * NS, west + b * NS);
       }
-    if (kz + 1 == nz) break;
+  };
+  auto z_faces_above = [&](int kz) {
+    const int row = kz * nx;
     for (int i = 0; i < nx; ++i) {
       const int a = row + i, b = a + nx;
       if (!(inside[a] & inside[b]) || (total[a] <= kEmpty && total[b] <= kEmpty)) continue;
       const double e = local_up ? 0.5 * (upz[a] + upz[b]) : ez;
       face(a, b, fz[i + nx * (kz + 1)], area_z_[i], area_z_[i] / dz, e, north + a * NS, south + b * NS);
     }
-  }
+  };
+  // Blocks of kBlockRows rows, the same for any thread count: first every
+  // block's own faces (blocks share no cell, so they run side by side), then
+  // the rows of faces between blocks. Each cell adds its faces in an order
+  // that depends on the blocks only, so any number of threads gives the same bits.
+  const int blocks = (nz + kBlockRows - 1) / kBlockRows;
+  parallel_for(options_.threads, static_cast<std::size_t>(blocks), [&](std::size_t b) {
+    const int r0 = static_cast<int>(b) * kBlockRows, r1 = std::min(nz, r0 + kBlockRows);
+    for (int kz = r0; kz < r1; ++kz) {
+      x_faces(kz);
+      if (kz + 1 < r1) z_faces_above(kz);
+    }
+  });
+  if (blocks > 1)
+    parallel_for(options_.threads, static_cast<std::size_t>(blocks - 1),
+                 [&](std::size_t b) { z_faces_above((static_cast<int>(b) + 1) * kBlockRows - 1); });
   double inflow_total = 0;
   for (double v : inflow_) inflow_total += v;
   const double* sides[4] = {west, east, south, north};
@@ -352,13 +391,17 @@ void Solver::rates(const std::vector<double>& phi, double t) {
   }
   // Every species k leaves cell c at most at c_k cap_c: phi_k stays >= 0 for
   // dt <= Phi V / cap_c.
-  double worst = 0;
-  for (int c = 0; c < n; ++c) {
-    const double inv = 1 / volume_[c];
-    for (int k = 0; k < NS; ++k) rate[c * NS + k] *= inv;
-    if (total[c] > kEmpty) worst = std::max(worst, cap[c] / (total[c] * volume_[c]));
-  }
-  dt_limit_ = worst > 0 ? 1 / worst : std::numeric_limits<double>::infinity();
+  std::vector<double> worst(blocks, 0.0);  // the largest is the same in any order
+  parallel_for(options_.threads, static_cast<std::size_t>(blocks), [&](std::size_t b) {
+    const int c0 = static_cast<int>(b) * kBlockRows * nx, c1 = std::min(n, c0 + kBlockRows * nx);
+    for (int c = c0; c < c1; ++c) {
+      const double inv = 1 / volume_[c];
+      for (int k = 0; k < NS; ++k) rate[c * NS + k] *= inv;
+      if (total[c] > kEmpty) worst[b] = std::max(worst[b], cap[c] / (total[c] * volume_[c]));
+    }
+  });
+  const double largest = *std::max_element(worst.begin(), worst.end());
+  dt_limit_ = largest > 0 ? 1 / largest : std::numeric_limits<double>::infinity();
 }
 
 template <int NS>
@@ -369,18 +412,18 @@ void Solver::step(double t_end) {
   if (options_.fixed_dt > 0) dt = std::min(dt, options_.fixed_dt);
   if (!(dt > 0)) throw std::runtime_error("the continuum solver's time step fell to zero");
   if (options_.scheme == Scheme::Upwind) {
-    for (std::size_t j = 0; j < m; ++j) phi_[j] += dt * rate_[j];
+    parallel_for(options_.threads, m, [&](std::size_t j) { phi_[j] += dt * rate_[j]; });
     for (int k = 0; k < NS; ++k) {
       outflow_[k] += dt * out_rate_[k];
       inflowed_[k] += dt * in_rate_[k];
     }
   } else {
     // SSP-RK2 (Heun): phi* = phi + dt L(phi); phi' = (phi + phi* + dt L(phi*)) / 2.
-    for (std::size_t j = 0; j < m; ++j) stage_[j] = phi_[j] + dt * rate_[j];
+    parallel_for(options_.threads, m, [&](std::size_t j) { stage_[j] = phi_[j] + dt * rate_[j]; });
     double out1[NS], in1[NS];
     for (int k = 0; k < NS; ++k) out1[k] = out_rate_[k], in1[k] = in_rate_[k];
     rates<NS>(stage_, time_ + dt);
-    for (std::size_t j = 0; j < m; ++j) phi_[j] = 0.5 * (phi_[j] + stage_[j] + dt * rate_[j]);
+    parallel_for(options_.threads, m, [&](std::size_t j) { phi_[j] = 0.5 * (phi_[j] + stage_[j] + dt * rate_[j]); });
     for (int k = 0; k < NS; ++k) {
       outflow_[k] += 0.5 * dt * (out1[k] + out_rate_[k]);
       inflowed_[k] += 0.5 * dt * (in1[k] + in_rate_[k]);
