@@ -15,6 +15,7 @@
 #include "compare_command.hpp"
 #include "export_command.hpp"
 #include "design_command.hpp"
+#include "continuum_command.hpp"
 #include "run/analyze.hpp"
 #include "run/run.hpp"
 #include "scenario/scenario.hpp"
@@ -167,6 +168,8 @@ int main(int argc, char** argv) {
   auto* design_cmd = add_design_command(app, design_opt);
   CampaignOptions campaign_opt;
   auto* campaign_cmd = add_campaign_command(app, campaign_opt);
+  ContinuumOptions continuum;
+  add_continuum_commands(app, continuum);
   CLI11_PARSE(app, argc, argv);
   try {
     if (*check_cmd) return check(file);
@@ -176,6 +179,7 @@ int main(int argc, char** argv) {
     if (*export_cmd) return run_export(exp);
     if (*design_cmd) return run_design(design_opt);
     if (*campaign_cmd) return run_campaign_command(campaign_opt);
+    if (int status = 0; run_continuum_command(continuum, status)) return status;
     if (out.empty() && resume_dir.empty()) {
       std::fprintf(stderr, "error: give --out DIR for a new run or --resume DIR to continue one\n");
       return 2;
