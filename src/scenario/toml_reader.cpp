@@ -97,9 +97,11 @@ void TomlReader::unknown(const std::string& key, const std::string& why,
   if (!why.empty()) fail(key, fmt::format("unknown key (value {}); {}", describe(v), why));
   const std::vector<std::string> valid = offered(also_valid);
   const std::string meant = nearest_key(key, valid);
-  fail(key, fmt::format("unknown key (value {}){}; valid keys here are: {}", describe(v),
-                        meant.empty() ? std::string() : fmt::format("; did you mean '{}'?", meant),
-                        valid.empty() ? std::string("(none)") : fmt::format("{}", fmt::join(valid, ", "))));
+  const std::string list = valid.empty() ? std::string("(none)") : fmt::format("{}", fmt::join(valid, ", "));
+  if (!meant.empty())
+    fail(key, fmt::format("unknown key (value {}); did you mean '{}'? (valid keys here are: {})", describe(v), meant,
+                          list));
+  fail(key, fmt::format("unknown key (value {}); valid keys here are: {}", describe(v), list));
   throw std::logic_error("unreachable");
 }
 
