@@ -16,6 +16,7 @@
 #include "run/analyze.hpp"
 #include "run/run.hpp"
 #include "scenario/scenario.hpp"
+#include "probe_files.hpp"
 #include "test_support.hpp"
 
 namespace demix {
@@ -23,19 +24,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("demix_probes_test_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using testing::read_text;
+fs::path fresh_dir(const std::string& name) { return testing::fresh_dir("demix_probes_test_", name); }
 
 // Two spheres pressed together at rest on a floor: the census finds the
 // pair and both wall contacts with the Hertz force 4/3 E* sqrt(R*) delta^1.5

@@ -11,25 +11,15 @@
 #include "run/analyze.hpp"
 #include "run/run.hpp"
 #include "scenario/scenario.hpp"
+#include "probe_files.hpp"
 
 namespace demix {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("demix_region_count_test_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using testing::read_text;
+fs::path fresh_dir(const std::string& name) { return testing::fresh_dir("demix_region_count_test_", name); }
 
 // Two species in a box that empties through its floor, removed after 0.05 s.
 const char* kScenario = R"(
