@@ -128,8 +128,9 @@ void initial(const TomlReader& root, Scenario& sc) {
   std::error_code ec;
   const bool there = fs::exists(in.csv_path, ec);
   // Say what was written and where that led: a relative path is taken from the scenario's folder.
-  const std::string where = csv == in.csv_path ? std::string()
-                                               : fmt::format(" (relative to the scenario's folder: \"{}\")", in.csv_path);
+  std::error_code absolute_ec;
+  const std::string full = fs::absolute(in.csv_path, absolute_ec).lexically_normal().string();
+  const std::string where = csv == full ? std::string() : fmt::format(" (from the scenario's folder: {})", full);
   if (ec) t->fail("csv", fmt::format("cannot check \"{}\"{}: {}", csv, where, ec.message()));
   if (!there) t->fail("csv", fmt::format("file \"{}\"{} does not exist", csv, where));
   if (!t->has("species") || !t->node("species")->is_table())
