@@ -12,18 +12,18 @@
 # usage: bash scripts/regenerate_figures.sh [--keep] [--threads N] [STUDY ...]
 #   STUDY     study000 study001 study002 study003 study004 vibrated_cylinder (default: all)
 #   --keep    reuse a case's finished run (summary.json "ok") instead of running it again
-#   --threads threads per run (default 2)
+#   --threads threads per run (default 1: on a busy machine two threads wait for each other)
 # Cost on the 2-core development machine, unloaded: about 1 h 20 min for all.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 keep=0
-threads=2
+threads=1
 studies=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --keep) keep=1 ;;
     --threads) threads="$2"; shift ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     *) studies+=("$1") ;;
   esac
   shift
