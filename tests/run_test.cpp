@@ -53,7 +53,13 @@ TEST_F(ScenarioRun, CheckAcceptsEveryExample) {
     // A campaign file (docs/campaign.md) is checked as one, with every scenario it writes.
     std::ifstream in(e.path());
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const bool campaign = text.rfind("[campaign]", 0) == 0 || text.find("\n[campaign]") != std::string::npos;
+    const auto has_table = [&](const std::string& t) {
+      return text.rfind(t, 0) == 0 || text.find("\n" + t) != std::string::npos;
+    };
+    // Continuum model and fit files (docs/continuum.md) are not scenarios: demix solve and demix fit read
+    // them, and the continuum tests and validation checks run them.
+    if (has_table("[model]") || has_table("[fit]")) continue;
+    const bool campaign = has_table("[campaign]");
     std::string out;
     EXPECT_EQ(demix((campaign ? "campaign check " : "check ") + quote(e.path().string()), dir_ / "log", &out), 0)
         << e.path() << "\n" << out;
