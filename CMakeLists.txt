@@ -79,6 +79,10 @@ if(benchmark_FOUND)
   add_executable(demix_kernels_bench bench/kernels_bench.cpp)
   target_link_libraries(demix_kernels_bench PRIVATE demix_core benchmark::benchmark)
   set_target_properties(demix_kernels_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+  # The shape kernels (src/shape/): superquadric narrow phases against a sphere contact.
+  add_executable(demix_shape_bench bench/shape_bench.cpp)
+  target_link_libraries(demix_shape_bench PRIVATE demix_core benchmark::benchmark)
+  set_target_properties(demix_shape_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 endif()
 
 # libFuzzer targets (clang++ only; scripts/fuzz_smoke.sh): see fuzz/CMakeLists.txt.

@@ -76,7 +76,7 @@ void expect_matches_brute(const PlacedSuperquadric& a, const PlacedSuperquadric&
 
 // n = 2 and a = b = c = r is the sphere: overlap, normal and point (r_i -
 // delta/2 from i's centre) to 1e-9 relative, as superquadric-superquadric and
-// as superquadric-sphere, in both orders.
+// as superquadric-sphere, in both orders, cold and warm-started.
 TEST(SuperquadricContact, SphereLimitGivesTheSphereContact) {
   Rng rng(1);
   int touching = 0;
@@ -90,8 +90,13 @@ TEST(SuperquadricContact, SphereLimitGivesTheSphereContact) {
     const double delta = ri + rj - dist;
     const Vec3 n = (ci - cj) / dist;
     const Vec3 point = ci - n * (ri - delta / 2);
-    const PairContact c[3] = {superquadric_contact(a, b, nullptr), superquadric_sphere_contact(a, {cj, rj}, nullptr),
-                              swapped(superquadric_contact(b, a, nullptr))};
+    // A warm start from a pose one step away: Newton then converges to the same contact.
+    PairWarmStart warm;
+    PlacedSuperquadric before = b;
+    before.centre += Vec3{1, -1, 0.5} * (1e-3 * rj);
+    superquadric_contact(a, before, &warm);
+    const PairContact c[4] = {superquadric_contact(a, b, nullptr), superquadric_sphere_contact(a, {cj, rj}, nullptr),
+                              swapped(superquadric_contact(b, a, nullptr)), superquadric_contact(a, b, &warm)};
     for (const PairContact& x : c) {
       ASSERT_EQ(x.touching, delta > 0) << delta;
       if (!x.touching) continue;
