@@ -4,7 +4,7 @@ JOBS ?= 2
 PY := /usr/bin/python3
 DEMO_OUT ?= out/demo
 
-.PHONY: deps configure program build test validate demo bench clean test-slurm
+.PHONY: deps configure program build test validate validate-long demo bench clean test-slurm
 
 deps:
 	@bash scripts/install_deps.sh
@@ -22,11 +22,16 @@ build: configure
 
 # Unit and verification tests (the fast default suite).
 test: build
-	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE validation
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE "validation|long"
 
 # Longer validation runs (CTest label `validation`).
 validate: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L validation
+
+# Validations too long for CI (CTest label `long`): the superquadric heaps of
+# the angle-of-repose check (about 4 minutes on 2 cores).
+validate-long: build
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L long
 
 # `demix campaign run --slurm` against a real one-node Slurm cluster started
 # here (as root; installs Slurm and munge from Debian first; about a minute).

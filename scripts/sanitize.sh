@@ -28,4 +28,4 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:detect_stack_
 export DEMIX_RESTART_COUNT=${DEMIX_RESTART_COUNT:-500}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 cd "$BUILD"
-ctest --output-on-failure -j "$JOBS" -LE validation
+ctest --output-on-failure -j "$JOBS" -LE "validation|long"

@@ -33,6 +33,11 @@ add_test(NAME validation_repose
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/repose_check.py $<TARGET_FILE:demix>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validation_repose)
 set_tests_properties(validation_repose PROPERTIES LABELS validation TIMEOUT 600)
+# The same with superquadric heaps (n = 4.55 and 10.05) beside them: label `long` (make validate-long).
+add_test(NAME long_repose_superquadrics
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/repose_check.py $<TARGET_FILE:demix>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/long_repose_superquadrics --superquadrics)
+set_tests_properties(long_repose_superquadrics PROPERTIES LABELS long TIMEOUT 1200)
 
 # Checkpoints and restarts, end to end (kills, corrupt checkpoints, full disk).
 add_test(NAME restart

@@ -24,8 +24,13 @@ heap's flank spans 4 to 6 annuli, which resolves a 5-degree step but not the
 one or two degrees the literature reports between moderately and very blocky
 grains; a larger heap (its own run, not this check) would be needed.
 
-usage: repose_check.py <demix> <repo root> <scratch dir>"""
+The superquadric heaps cost two minutes more on two cores: they run with
+--superquadrics (CTest label `long`, `make validate-long`), the spheres and
+clumps alone in `make validate`.
+
+usage: repose_check.py <demix> <repo root> <scratch dir> [--superquadrics]"""
 import csv
+import sys
 import math
 import os
 import subprocess
@@ -117,12 +122,18 @@ def heap_angle(final_state, d):
     return math.degrees(math.atan(-slope)), height, resid, n
 
 
+SUPERQUADRICS = "--superquadrics" in sys.argv
+if SUPERQUADRICS:
+    sys.argv.remove("--superquadrics")
+
+
 def main(demix, root, out):
     d = 0.004
     results = {}
     procs = []
-    kinds = (("spheres", ""), ("clumps", CLUMP), ("superquadrics_n4.55", SQ.format(n=4.55)),
-             ("superquadrics_n10.05", SQ.format(n=10.05)))
+    kinds = (("spheres", ""), ("clumps", CLUMP))
+    if SUPERQUADRICS:
+        kinds += (("superquadrics_n4.55", SQ.format(n=4.55)), ("superquadrics_n10.05", SQ.format(n=10.05)))
     checks = []
     for k in range(0, len(kinds), 2):  # two at a time on two cores
         pair = []
@@ -142,8 +153,10 @@ def main(demix, root, out):
         checks.append((height > 4 * d, f"the {what} heap is {height / d:.1f} diameters high (> 4)"))
         checks.append((resid < 1.5 * d and n >= 4, f"the {what} flank is straight: residual {resid / d:.2f} d over {n} annuli"))
     a_s, a_c = results["spheres"][0], results["clumps"][0]
-    a_4, a_10 = results["superquadrics_n4.55"][0], results["superquadrics_n10.05"][0]
     checks.append((a_c >= a_s + 5, f"clumps stand steeper: {a_c:.1f} deg against {a_s:.1f} deg for spheres (>= 5 deg more)"))
+    if not SUPERQUADRICS:
+        return report("repose", checks)
+    a_4, a_10 = results["superquadrics_n4.55"][0], results["superquadrics_n10.05"][0]
     checks.append((a_4 >= a_s + 3, f"superquadrics n = 4.55 stand steeper than spheres: {a_4:.1f} deg against {a_s:.1f} (>= 3 deg more)"))
     checks.append((a_10 >= a_s + 3, f"superquadrics n = 10.05 stand steeper than spheres: {a_10:.1f} deg against {a_s:.1f} (>= 3 deg more)"))
     print(f"repose: n = 10.05 against n = 4.55: {a_10:.1f} against {a_4:.1f} deg (reported, not asserted)")
