@@ -16,7 +16,10 @@ asserts the shape effect on them. Rerun it when the physics changes:
     make study003-shape            (about 40 minutes on 2 cores)
     python3 examples/study003_hopper_chute_heap/shape_effect.py build/demix out/shape_effect --seeds 3 4 5 6 7
 
-usage: shape_effect.py DEMIX WORK_DIR [--seeds S ...] [--jobs N]"""
+--keep reuses a run of WORK_DIR that finished ("ok") from the same scenario
+text, so more seeds can be added to an earlier set.
+
+usage: shape_effect.py DEMIX WORK_DIR [--seeds S ...] [--jobs N] [--keep]"""
 import argparse
 import csv
 import json
@@ -55,14 +58,28 @@ def kpis(out):
             "discharge_rate_kg_s": 0.8 * charge / (t90 - t10)}
 
 
-def one_run(demix, work, shape, seed):
+def finished(out, path, text):
+    """A run in out that ended "ok" from exactly this scenario text."""
+    try:
+        with open(path) as f:
+            same = f.read() == text
+        with open(os.path.join(out, "summary.json")) as f:
+            return same and json.load(f).get("status") == "ok"
+    except (OSError, ValueError):
+        return False
+
+
+def one_run(demix, work, shape, seed, keep=False):
     src = os.path.join(HERE, "quick_clumps.toml" if shape == "clumps" else "quick.toml")
     text = open(src).read()
     assert "\nseed = 3\n" in text, f"{src}: the seed line changed; update shape_effect.py"
     path = os.path.join(work, f"{shape}_seed{seed}.toml")
-    with open(path, "w") as f:
-        f.write(text.replace("\nseed = 3\n", f"\nseed = {seed}\n"))
+    text = text.replace("\nseed = 3\n", f"\nseed = {seed}\n")
     out = os.path.join(work, f"{shape}_seed{seed}")
+    if keep and finished(out, path, text):
+        return shape, seed, kpis(out)
+    with open(path, "w") as f:
+        f.write(text)
     r = subprocess.run([demix, "run", path, "--out", out, "--quiet", "--threads", "1", "--overwrite"],
                        capture_output=True, text=True)
     if r.returncode != 0:
@@ -84,11 +101,12 @@ def main():
     ap.add_argument("work")
     ap.add_argument("--seeds", type=int, nargs="+", default=[3, 4, 5, 6, 7])
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--keep", action="store_true")
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
     jobs = [(shape, seed) for seed in a.seeds for shape in ("clumps", "spheres")]
     with ThreadPoolExecutor(a.jobs) as pool:
-        results = list(pool.map(lambda j: one_run(a.demix, a.work, *j), jobs))
+        results = list(pool.map(lambda j: one_run(a.demix, a.work, *j, keep=a.keep), jobs))
     with open(os.path.join(HERE, "shape_effect.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["shape", "seed", *KPIS])
