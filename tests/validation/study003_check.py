@@ -42,13 +42,29 @@ file's, seeds 4 and 5 were run to see the spread):
   - the whole charge has reached the bin (at least 99.5 % of the inserted
     mass passed its rim; observed all of it), the heap is at rest (kinetic
     energy below 0.05 J, 0.1 m/s rms for 10 kg; observed 0.003 J), the run
-    ends ok with no particle lost.
+    ends ok with no particle lost;
+  - sinter's shape (the paper's section 4.3.1, Fig. 18): the stored result
+    of `make study003-shape` (shape_effect.csv and .json beside quick.toml:
+    the mixed quick case with sinter as three-sphere clumps and as spheres,
+    seeds 3 to 7) gives Cohen's d of the heap's radial RSD (KPI 3) between
+    clumps and spheres of at least 0.8 in size, with the clumps' heap less
+    radially segregated (d < 0; observed SHAPE_D3). The stored sphere rows
+    of seeds 3, 4 and 5 must equal this check's own runs of those seeds
+    (to the 6 digits stored), so a stored result the current code no longer
+    gives fails here and must be made again. The paper's d (0.48 for KPI 1,
+    0.87 for KPI 3) is taken over its 37 screening runs, whose spread holds
+    the parameters' variation; here the parameters are fixed and the spread
+    is that of the fillings alone, so the d here are larger and only their
+    sizes against 0.8 compare; KPI 1's d (observed SHAPE_D1) is reported, not
+    asserted (examples/study003_hopper_chute_heap/README.md, "Sinter as
+    clumps").
 
 usage: study003_check.py <demix> <repo root> <scratch dir>"""
 import csv
 import json
 import os
 import subprocess
+import sys
 
 from checks import entry, mean as average, report, run_demix
 
@@ -68,6 +84,43 @@ def heap_grids(out):
         rows, t_heap[g] = last_rows(os.path.join(out, "probes", f"heap_{g}.csv"))
         grids[g] = [float(r["rsd"]) for r in rows.values()]
     return grids, t_heap
+
+
+def live_kpis(out):
+    """KPIs 1 and 3 of a run folder, as shape_effect.py computes them."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples",
+                                    "study003_hopper_chute_heap"))
+    import shape_effect  # noqa: E402  (the same definitions as the stored result)
+    return shape_effect.kpis(out)
+
+
+def shape_checks(root, runs):
+    """Sinter's shape: the stored result of make study003-shape, against this check's own sphere runs."""
+    folder = os.path.join(root, "examples", "study003_hopper_chute_heap")
+    try:
+        with open(os.path.join(folder, "shape_effect.json")) as f:
+            stored = json.load(f)
+        with open(os.path.join(folder, "shape_effect.csv"), newline="") as f:
+            rows = list(csv.DictReader(f))
+    except OSError as e:
+        return [(False, f"the stored shape effect: {e} (make study003-shape makes it)")]
+    checks = []
+    for seed, out in runs:
+        row = next((r for r in rows if r["shape"] == "spheres" and int(r["seed"]) == seed), None)
+        live = live_kpis(out)
+        same = row is not None and all(abs(float(row[k]) - live[k]) <= 1e-5 * abs(live[k]) for k in live)
+        checks.append((same, f"stored sphere row of seed {seed} equals this run "
+                             f"(KPI 3 stored {row['kpi3_rsd_radial'] if row else 'none'}, live {live['kpi3_rsd_radial']:.6g}); "
+                             "if not, the physics changed: make study003-shape"))
+    k3, k1 = stored["kpis"]["kpi3_rsd_radial"], stored["kpis"]["kpi1_si_hopper"]
+    n = {sh: sum(1 for r in rows if r["shape"] == sh) for sh in ("clumps", "spheres")}
+    checks.append((min(n.values()) >= 3, f"the shape effect over {n['clumps']} clump and {n['spheres']} sphere fillings (>= 3 each)"))
+    checks.append((k3["cohen_d"] <= -0.8,
+                   f"heap radial RSD, clumps {k3['clumps_mean']:.3f} +- {k3['clumps_sd']:.3f} against spheres "
+                   f"{k3['spheres_mean']:.3f} +- {k3['spheres_sd']:.3f}: Cohen's d {k3['cohen_d']:+.2f} <= -0.8 (large)"))
+    print(f"study003: KPI 1 (SI after the hopper), clumps {k1['clumps_mean']:.3f} +- {k1['clumps_sd']:.3f} against spheres "
+          f"{k1['spheres_mean']:.3f} +- {k1['spheres_sd']:.3f}: Cohen's d {k1['cohen_d']:+.2f} (reported, not asserted)")
+    return checks
 
 
 def main(demix, root, out):
@@ -126,6 +179,7 @@ def main(demix, root, out):
         (summary["status"] == "ok", f"run status {summary['status']}"),
         (summary.get("lost_particles", 0) == 0, f"lost particles: {summary.get('lost_particles')}"),
     ]
+    checks += shape_checks(root, [(3, out)] + [(seed, o) for seed, o, _ in others])
     return report("study003", checks)
 
 
