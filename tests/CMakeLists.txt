@@ -34,6 +34,14 @@ add_test(NAME validation_repose
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validation_repose)
 set_tests_properties(validation_repose PROPERTIES LABELS validation TIMEOUT 600)
 
+# Continuum models fitted to the stored DEM results of studies 001 and 002 (seconds of CPU each).
+foreach(study 001 002)
+  add_test(NAME validation_study${study}_continuum
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/study${study}_continuum_check.py $<TARGET_FILE:demix>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validation_study${study}_continuum)
+  set_tests_properties(validation_study${study}_continuum PROPERTIES LABELS validation TIMEOUT 300)
+endforeach()
+
 # Checkpoints and restarts, end to end (kills, corrupt checkpoints, full disk).
 add_test(NAME restart
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/restart_test.py $<TARGET_FILE:demix>
