@@ -22,6 +22,13 @@ spheres, so its fines share scatters by x0 (1 - x0) sqrt(1/N_f + 1/N_c) =
     fines share is within 0.05 of the DEM's (observed 0.182 against 0.188);
   - every species' volume is conserved to 1e-12 (in the silo plus out),
     and every partial fraction stays in [0, 1].
+The prediction's bounds alone would pass the model without segregation
+(RMS 0.024, quarters 0.146): a right model exceeds RMS 0.03 with
+probability 0.005 (chi2 with 10 degrees of freedom), and 0.05 is about 3 sigma
+of the difference of two quarters (0.017, a quarter holding some 1300
+fine and 190 coarse spheres); tighter bounds would fail a right model too
+often once the DEM data are regenerated. The fit's bound is the
+one that tells segregation from none.
 Reported, not asserted: the prediction of the flat-bottomed silo
 (quick_flat.toml, fit_silo.toml's second prediction), RMS 0.079 against
 0.083 for the uniform 0.2. The DEM's flat silo empties by funnel flow over
