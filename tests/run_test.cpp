@@ -1,5 +1,6 @@
 // The demix command line, end to end: `demix check` accepts the shipped
-// scenarios and rejects a bad one with exit code 2 and file:line; `demix run`
+// scenarios (the continuum model and fit files among the examples load
+// without error) and rejects a bad one with exit code 2 and file:line; `demix run`
 // is reproducible for a given seed, reports a failed run in summary.json with
 // exit code 1 and leaves no temporary files, and describes each stage of a
 // successful run in summary.json.
@@ -18,6 +19,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "continuum/fit.hpp"
+#include "continuum/model.hpp"
 
 namespace {
 
@@ -53,7 +56,21 @@ TEST_F(ScenarioRun, CheckAcceptsEveryExample) {
     // A campaign file (docs/campaign.md) is checked as one, with every scenario it writes.
     std::ifstream in(e.path());
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const bool campaign = text.rfind("[campaign]", 0) == 0 || text.find("\n[campaign]") != std::string::npos;
+    auto has_table = [&](const std::string& t) { return text.rfind(t, 0) == 0 || text.find("\n" + t) != std::string::npos; };
+    const bool campaign = has_table("[campaign]");
+    // Continuum model and fit files (docs/continuum.md) are read as such: the fit with its models and data.
+    if (has_table("[model]") || has_table("[fit]")) {
+      try {
+        if (has_table("[fit]"))
+          demix::continuum::load_fit(e.path().string());
+        else
+          demix::continuum::load_model(e.path().string());
+      } catch (const std::exception& err) {
+        ADD_FAILURE() << e.path() << "\n" << err.what();
+      }
+      ++checked;
+      continue;
+    }
     std::string out;
     EXPECT_EQ(demix((campaign ? "campaign check " : "check ") + quote(e.path().string()), dir_ / "log", &out), 0)
         << e.path() << "\n" << out;
