@@ -39,6 +39,14 @@ add_test(NAME long_repose_superquadrics
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/long_repose_superquadrics --superquadrics)
 set_tests_properties(long_repose_superquadrics PROPERTIES LABELS long TIMEOUT 1200)
 
+# Continuum models fitted to the stored DEM results of studies 001 and 002 (seconds of CPU each).
+foreach(study 001 002)
+  add_test(NAME validation_study${study}_continuum
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/study${study}_continuum_check.py $<TARGET_FILE:demix>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validation_study${study}_continuum)
+  set_tests_properties(validation_study${study}_continuum PROPERTIES LABELS validation TIMEOUT 300)
+endforeach()
+
 # Checkpoints and restarts, end to end (kills, corrupt checkpoints, full disk).
 add_test(NAME restart
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/restart_test.py $<TARGET_FILE:demix>
