@@ -71,3 +71,7 @@ add_test(NAME validation_study003_campaign
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/study003_campaign_check.py $<TARGET_FILE:demix>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validation_study003_campaign)
 set_tests_properties(validation_study003_campaign PROPERTIES LABELS validation TIMEOUT 120)
+
+# No merge-conflict markers left in the sources, docs and examples.
+add_test(NAME conflict_markers
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/conflict_markers_test.py ${PROJECT_SOURCE_DIR})
