@@ -57,7 +57,9 @@ fractions = [0.5, 0.5]
 void write_profile(const fs::path& file, const ModelConfig& m, double noise, unsigned seed) {
   const ModelRun r = run_model(m);
   std::mt19937_64 rng(seed);
-  std::normal_distribution<double> n(0, noise);
+  // A normal distribution needs a positive deviation (libstdc++'s assertions check it); without noise it
+  // is never drawn.
+  std::normal_distribution<double> n(0, noise > 0 ? noise : 1.0);
   std::ofstream o(file);
   o << "z_m,small\n";
   const FieldSnapshot& f = r.fields.back();
