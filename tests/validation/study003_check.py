@@ -68,6 +68,11 @@ import sys
 
 from checks import entry, mean as average, report, run_demix
 
+# The KPIs as the stored shape effect defines them (examples/study003_hopper_chute_heap/shape_effect.py).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples",
+                                "study003_hopper_chute_heap"))
+from shape_effect import kpis as live_kpis  # noqa: E402
+
 
 def last_rows(path):
     """The rows of the last sample of a `mixing` probe, by bin size."""
@@ -84,14 +89,6 @@ def heap_grids(out):
         rows, t_heap[g] = last_rows(os.path.join(out, "probes", f"heap_{g}.csv"))
         grids[g] = [float(r["rsd"]) for r in rows.values()]
     return grids, t_heap
-
-
-def live_kpis(out):
-    """KPIs 1 and 3 of a run folder, as shape_effect.py computes them."""
-    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples",
-                                    "study003_hopper_chute_heap"))
-    import shape_effect  # noqa: E402  (the same definitions as the stored result)
-    return shape_effect.kpis(out)
 
 
 def shape_checks(root, runs):
