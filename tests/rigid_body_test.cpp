@@ -23,14 +23,17 @@
 //   body depend on how many of its spheres touch).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstring>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/quaternion.hpp"
 #include "io/binary_io.hpp"
 #include "shape/clump.hpp"
+#include "sim/body_rotation.hpp"
 #include "sim/rigid_body_verlet.hpp"
 #include "test_support.hpp"
 
@@ -384,6 +387,56 @@ TEST(RigidBody, ClumpsGiveTheSameBitsForAnyThreadCountAndAfterACheckpoint) {
     moved = std::max(moved, std::fabs(a.v[k].z));
   }
   EXPECT_GT(moved, 1e-3) << "the bed was moving";
+}
+
+// The polynomial sine and cosine of the sub-rotations (sim/body_rotation.hpp)
+// against the library's, over their whole range and at tiny angles.
+TEST(RigidBody, PolynomialSineAndCosineAreTheLibrarysToTwoUnitsInTheLastPlace) {
+  const double eps = std::numeric_limits<double>::epsilon();
+  double worst_s = 0, worst_c = 0;
+  auto check = [&](double x) {
+    double s, c;
+    body_rotation::small_sincos(x, s, c);
+    const double ls = std::sin(x), lc = std::cos(x);
+    if (ls != 0) worst_s = std::max(worst_s, std::fabs(s - ls) / (eps * std::fabs(ls)));
+    worst_c = std::max(worst_c, std::fabs(c - lc) / (eps * lc));
+  };
+  for (int k = -20000; k <= 20000; ++k) check(body_rotation::kPolynomialLimit * k / 20000.0);
+  for (double x = 1e-300; x < 1e-2; x *= 1.7) {
+    check(x);
+    check(-x);
+  }
+  EXPECT_LE(worst_s, 2.0);
+  EXPECT_LE(worst_c, 2.0);
+}
+
+// Bodies rotated in SIMD batches get the bits each gets alone, also a body
+// turning by more than pi/4 in the step (the library's sine on its lane).
+TEST(RigidBody, BatchedRotationGivesEachBodyTheBitsItGetsAlone) {
+  Bodies batch;
+  Rng rng(5);
+  for (int k = 0; k < 2 * static_cast<int>(kLanes) + 3; ++k) {
+    const Vec3 inertia{1e-9 * (1 + rng.uniform()), 2e-9 * (1 + rng.uniform()), 3e-9 * (1 + rng.uniform())};
+    const Vec3 w = k == 3 ? Vec3{1e6, -5e5, 3e5} : Vec3{rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5} * 300.0;
+    batch.add(k, 0, 0, 1.0, 1e-6, 1e-9, inertia, {}, random_orientation(rng), {}, w);
+    batch.torque[k] = Vec3{rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5} * 1e-7;
+  }
+  Bodies alone = batch;
+  const double dt = 1e-5;
+  for (bool first : {true, false, true}) {
+    rotate_bodies(batch, 0, batch.size(), dt, first);
+    for (std::size_t k = 0; k < alone.size(); ++k) rotate_bodies(alone, k, k + 1, dt, first);
+  }
+  for (std::size_t k = 0; k < batch.size(); ++k) {
+    EXPECT_EQ(std::memcmp(&batch.q[k], &alone.q[k], sizeof(Quaternion)), 0) << k;
+    EXPECT_EQ(std::memcmp(&batch.conj[k], &alone.conj[k], sizeof batch.conj[k]), 0) << k;
+    EXPECT_EQ(std::memcmp(&batch.omega[k], &alone.omega[k], sizeof(Vec3)), 0) << k;
+  }
+  // The fast body turns by more than pi/4 in a sub-rotation (half its body
+  // rate about an axis, over dt or dt/2).
+  const Vec3 wb = rotate_inverse(batch.q[3], batch.omega[3]);
+  const double turn = std::max({std::fabs(wb.x) * dt / 2, std::fabs(wb.y) * dt / 4, std::fabs(wb.z) * dt / 4});
+  EXPECT_GT(turn, body_rotation::kPolynomialLimit);
 }
 
 }  // namespace

@@ -2,80 +2,84 @@
 
 #include <cmath>
 
+#include "core/lanes.hpp"
 #include "core/parallel.hpp"
+#include "sim/body_rotation.hpp"
 
 namespace demix {
 namespace {
 
+namespace br = body_rotation;
 using Quat4 = std::array<double, 4>;
-
-// The permutation P_k of Miller et al. (2002): P_k q = q (0, e_k), the
-// quaternion of a rotation about body axis k applied to q.
-Quat4 permute(int k, const Quat4& a) {
-  switch (k) {
-    case 0: return {-a[1], a[0], a[3], -a[2]};
-    case 1: return {-a[2], -a[3], a[0], a[1]};
-    default: return {-a[3], a[2], -a[1], a[0]};
-  }
-}
-
-// One sub-rotation about body axis k over dt: with phi = p . P_k q / (4 I_k)
-// (half the angular velocity about that axis), q and p turn by the angle
-// dt phi in the plane of (q, P_k q) and (p, P_k p). Exact for a body rotating
-// about one principal axis.
-void rotate_about(int k, Quat4& q, Quat4& p, double inertia, double dt) {
-  const Quat4 kq = permute(k, q), kp = permute(k, p);
-  double phi = p[0] * kq[0] + p[1] * kq[1] + p[2] * kq[2] + p[3] * kq[3];
-  phi = inertia > 0 ? phi / (4 * inertia) : 0;
-  const double c = std::cos(dt * phi), s = std::sin(dt * phi);
-  for (int i = 0; i < 4; ++i) {
-    q[i] = c * q[i] + s * kq[i];
-    p[i] = c * p[i] + s * kp[i];
-  }
-}
-
-Quaternion as_quaternion(const Quat4& a) { return {a[0], a[1], a[2], a[3]}; }
-
-// p += dt q (0, T_body): half a step's torque impulse on the conjugate
-// momentum (p = 2 q (0, L_body), so dp = 2 q (0, T_body dt/2)).
-void torque_kick(const Quaternion& q, Quat4& p, const Vec3& torque_world, double dt) {
-  const Vec3 tb = rotate_inverse(q, torque_world);
-  const Quaternion f = q * Quaternion{0, tb.x, tb.y, tb.z};
-  p[0] += dt * f.w;
-  p[1] += dt * f.x;
-  p[2] += dt * f.y;
-  p[3] += dt * f.z;
-}
-
-// omega = R(q) (L_body / I), L_body = vec(q* p) / 2.
-Vec3 angular_velocity(const Quaternion& q, const Quat4& p, const Vec3& inertia) {
-  const Vec3 lb = (conjugate(q) * as_quaternion(p)).vec() * 0.5;
-  return rotate(q, Vec3{lb.x / inertia.x, lb.y / inertia.y, lb.z / inertia.z});
-}
 
 // Bodies are independent: a thread per range of bodies gives the same
 // numbers as one thread.
 template <class F>
-void for_bodies(int threads, std::size_t n, F&& f) {
+void for_body_ranges(int threads, std::size_t n, F&& f) {
   const int t = n > 512 ? threads : 1;
-  parallel_for(t, static_cast<std::size_t>(t), [&](std::size_t r) {
-    const std::size_t lo = n * r / t, hi = n * (r + 1) / t;
-    for (std::size_t k = lo; k < hi; ++k) f(k);
-  });
+  parallel_for(t, static_cast<std::size_t>(t), [&](std::size_t r) { f(n * r / t, n * (r + 1) / t); });
+}
+
+// The rotational half-steps of bodies lo .. hi-1: SIMD batches of kLanes
+// bodies (body_rotation.hpp), the rest one by one; the same bits either way.
+// first: the torque kick, the free rotation and the angular velocity (the
+// start of a step); else the torque kick and the angular velocity (its end).
+template <class T, class Load, class Store>
+void rotation_half(bool first, double dt, Load load, Store store) {
+  br::Quat<T> q, p;
+  Vec3T<T> torque, inertia;
+  load(q, p, torque, inertia);
+  br::torque_kick(q, p, torque, dt);
+  if (first) br::no_squish(q, p, inertia, dt);
+  store(q, p, br::angular_velocity(q, p, inertia));
 }
 
 }  // namespace
 
+void rotate_bodies(Bodies& b, std::size_t lo, std::size_t hi, double dt, bool first) {
+  std::size_t k = lo;
+  for (; k + kLanes <= hi; k += kLanes) {
+    rotation_half<Lanes>(
+        first, dt,
+        [&](br::Quat<Lanes>& q, br::Quat<Lanes>& p, Vec3T<Lanes>& torque, Vec3T<Lanes>& inertia) {
+          q = {Lanes([&](auto l) { return b.q[k + l].w; }), Lanes([&](auto l) { return b.q[k + l].x; }),
+               Lanes([&](auto l) { return b.q[k + l].y; }), Lanes([&](auto l) { return b.q[k + l].z; })};
+          p = {Lanes([&](auto l) { return b.conj[k + l][0]; }), Lanes([&](auto l) { return b.conj[k + l][1]; }),
+               Lanes([&](auto l) { return b.conj[k + l][2]; }), Lanes([&](auto l) { return b.conj[k + l][3]; })};
+          torque = gather_lanes([&](std::size_t l) { return &b.torque[k + l]; });
+          inertia = gather_lanes([&](std::size_t l) { return &b.inertia[k + l]; });
+        },
+        [&](const br::Quat<Lanes>& q, const br::Quat<Lanes>& p, const Vec3T<Lanes>& omega) {
+          for (std::size_t l = 0; l < kLanes; ++l) {
+            b.q[k + l] = {q.w[l], q.x[l], q.y[l], q.z[l]};
+            b.conj[k + l] = {p.w[l], p.x[l], p.y[l], p.z[l]};
+          }
+          scatter_lanes(
+              omega, [&](std::size_t l) { return &b.omega[k + l]; }, kLanes);
+        });
+  }
+  for (; k < hi; ++k) {
+    rotation_half<double>(
+        first, dt,
+        [&](br::Quat<double>& q, br::Quat<double>& p, Vec3& torque, Vec3& inertia) {
+          q = {b.q[k].w, b.q[k].x, b.q[k].y, b.q[k].z};
+          p = {b.conj[k][0], b.conj[k][1], b.conj[k][2], b.conj[k][3]};
+          torque = b.torque[k];
+          inertia = b.inertia[k];
+        },
+        [&](const br::Quat<double>& q, const br::Quat<double>& p, const Vec3& omega) {
+          b.q[k] = {q.w, q.x, q.y, q.z};
+          b.conj[k] = {p.w, p.x, p.y, p.z};
+          b.omega[k] = omega;
+        });
+  }
+}
+
 void no_squish_rotate(Quaternion& q, Quat4& p, const Vec3& inertia, double dt) {
-  Quat4 a{q.w, q.x, q.y, q.z};
-  rotate_about(2, a, p, inertia.z, 0.5 * dt);
-  rotate_about(1, a, p, inertia.y, 0.5 * dt);
-  rotate_about(0, a, p, inertia.x, dt);
-  rotate_about(1, a, p, inertia.y, 0.5 * dt);
-  rotate_about(2, a, p, inertia.z, 0.5 * dt);
-  // Each sub-rotation keeps |q| = 1 in exact arithmetic; renormalising keeps
-  // round-off from accumulating over millions of steps.
-  q = normalized(as_quaternion(a));
+  br::Quat<double> a{q.w, q.x, q.y, q.z}, m{p[0], p[1], p[2], p[3]};
+  br::no_squish(a, m, inertia, dt);
+  q = {a.w, a.x, a.y, a.z};
+  p = {m.w, m.x, m.y, m.z};
 }
 
 void RigidBodyVerlet::refresh(const Particles& p, const Bodies& b) {
@@ -104,8 +108,9 @@ void RigidBodyVerlet::place(const Bodies& b, Particles& p, std::size_t k) const 
   for (std::int32_t m = start_[k]; m < start_[k + 1]; ++m) {
     const auto i = static_cast<std::size_t>(members_[m]);
     p.x[i] = b.x[k] + rotate(b.q[k], p.body_offset[i]);
+    p.v[i] = b.v[k] + cross(b.omega[k], p.x[i] - b.x[k]);
+    p.omega[i] = b.omega[k];
   }
-  set_velocities(b, p, k);
 }
 
 void RigidBodyVerlet::set_velocities(const Bodies& b, Particles& p, std::size_t k) const {
@@ -121,16 +126,16 @@ bool RigidBodyVerlet::first_half(Bodies& b, Particles& p, const NeighborList& nl
   refresh(p, b);
   const bool check = nlist.covers(p);
   moved_.assign(b.size(), 0);
-  for_bodies(threads, b.size(), [&](std::size_t k) {
-    b.v[k] += b.force[k] * (0.5 * dt / b.mass[k]);
-    torque_kick(b.q[k], b.conj[k], b.torque[k], dt);
-    no_squish_rotate(b.q[k], b.conj[k], b.inertia[k], dt);
-    b.omega[k] = angular_velocity(b.q[k], b.conj[k], b.inertia[k]);
-    b.x[k] += b.v[k] * dt;
-    place(b, p, k);
-    if (check)
-      for (std::int32_t m = start_[k]; m < start_[k + 1]; ++m)
-        moved_[k] |= nlist.moved_too_far(static_cast<std::size_t>(members_[m]), p.x[members_[m]]);
+  for_body_ranges(threads, b.size(), [&](std::size_t lo, std::size_t hi) {
+    rotate_bodies(b, lo, hi, dt, true);
+    for (std::size_t k = lo; k < hi; ++k) {
+      b.v[k] += b.force[k] * (0.5 * dt / b.mass[k]);
+      b.x[k] += b.v[k] * dt;
+      place(b, p, k);
+      if (check)
+        for (std::int32_t m = start_[k]; m < start_[k + 1]; ++m)
+          moved_[k] |= nlist.moved_too_far(static_cast<std::size_t>(members_[m]), p.x[members_[m]]);
+    }
   });
   for (char c : moved_)
     if (c) return true;
@@ -141,26 +146,29 @@ void RigidBodyVerlet::gather(Bodies& b, const Particles& p, Vec3 gravity, int th
   if (b.size() == 0) return;
   refresh(p, b);
   // Each body sums its particles in slot order: the same sums for any thread count.
-  for_bodies(threads, b.size(), [&](std::size_t k) {
-    Vec3 f = gravity * b.mass[k], t;
-    for (std::int32_t m = start_[k]; m < start_[k + 1]; ++m) {
-      const auto i = static_cast<std::size_t>(members_[m]);
-      f += p.force[i];
-      t += cross(p.x[i] - b.x[k], p.force[i]) + p.torque[i];
+  for_body_ranges(threads, b.size(), [&](std::size_t lo, std::size_t hi) {
+    for (std::size_t k = lo; k < hi; ++k) {
+      Vec3 f = gravity * b.mass[k], t;
+      for (std::int32_t m = start_[k]; m < start_[k + 1]; ++m) {
+        const auto i = static_cast<std::size_t>(members_[m]);
+        f += p.force[i];
+        t += cross(p.x[i] - b.x[k], p.force[i]) + p.torque[i];
+      }
+      b.force[k] = f;
+      b.torque[k] = t;
     }
-    b.force[k] = f;
-    b.torque[k] = t;
   });
 }
 
 void RigidBodyVerlet::second_half(Bodies& b, Particles& p, double dt, int threads) {
   if (b.size() == 0) return;
   refresh(p, b);
-  for_bodies(threads, b.size(), [&](std::size_t k) {
-    b.v[k] += b.force[k] * (0.5 * dt / b.mass[k]);
-    torque_kick(b.q[k], b.conj[k], b.torque[k], dt);
-    b.omega[k] = angular_velocity(b.q[k], b.conj[k], b.inertia[k]);
-    set_velocities(b, p, k);
+  for_body_ranges(threads, b.size(), [&](std::size_t lo, std::size_t hi) {
+    rotate_bodies(b, lo, hi, dt, false);
+    for (std::size_t k = lo; k < hi; ++k) {
+      b.v[k] += b.force[k] * (0.5 * dt / b.mass[k]);
+      set_velocities(b, p, k);
+    }
   });
 }
 

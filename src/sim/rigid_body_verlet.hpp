@@ -59,4 +59,10 @@ class RigidBodyVerlet {
 // momentum p advanced together, the principal moments `inertia`.
 void no_squish_rotate(Quaternion& q, std::array<double, 4>& p, const Vec3& inertia, double dt);
 
+// The rotational half-step of bodies lo .. hi-1 (SIMD batches of kLanes
+// bodies, the rest one by one, the same bits either way): the torque kick on
+// the conjugate momentum, with `first` the free rotation, then the angular
+// velocity. Used by first_half and second_half; public for tests.
+void rotate_bodies(Bodies& b, std::size_t lo, std::size_t hi, double dt, bool first);
+
 }  // namespace demix
