@@ -255,6 +255,32 @@ TEST_F(ScenarioRun, SummaryListsEachStage) {
   EXPECT_TRUE(tmp_files(dir_ / "out").empty());
 }
 
+// Where the time went (sim/step_times.hpp): every part of the step and of the
+// run with its seconds and share; the shares with "other" make the whole,
+// and the parts this run has (pairs, walls, integration, output) took time.
+TEST_F(ScenarioRun, SummaryGivesTheTimeOfEachPartOfTheStep) {
+  write_file(dir_ / "tiny.toml", tiny_scenario(3));
+  std::string out;
+  ASSERT_EQ(demix("run " + quote((dir_ / "tiny.toml").string()) + " --out " + quote((dir_ / "out").string()), dir_ / "log",
+                  &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("time by part: "), std::string::npos) << out;
+  const nlohmann::json j = nlohmann::json::parse(read_file(dir_ / "out" / "summary.json"));
+  ASSERT_TRUE(j.contains("time_by_part")) << j.dump(2);
+  const nlohmann::json& t = j["time_by_part"];
+  double share = 0;
+  for (const char* part : {"integration", "bodies", "removal", "neighbour_lists", "pairs", "superquadric_pairs", "walls",
+                           "mesh_walls", "superquadric_walls", "insertion", "probes", "output", "checkpoints", "other"}) {
+    ASSERT_TRUE(t["seconds"].contains(part) && t["share"].contains(part)) << part << "\n" << t.dump(2);
+    EXPECT_GE(t["seconds"][part].get<double>(), 0.0) << part;
+    share += t["share"][part].get<double>();
+  }
+  EXPECT_NEAR(share, 1.0, 1e-9);
+  for (const char* part : {"integration", "pairs", "walls", "output"}) EXPECT_GT(t["seconds"][part].get<double>(), 0.0) << part;
+  EXPECT_EQ(t["seconds"]["bodies"].get<double>(), 0.0) << "no bodies, no time for them";
+}
+
 // Pouring at a mass rate: batches every `interval` of mass_rate * interval,
 // until `mass`; and a gate that a stage removes lets the heap fall through.
 TEST_F(ScenarioRun, PourDeliversItsMassAndRemovingTheGateEmptiesTheBox) {

@@ -1,6 +1,7 @@
 // The stage loop of a run, resumable: everything that decides what happens
 // next (stage, step within it, pours, random numbers, output written) lives in
 // the simulation or in StageRunner's members, and both go into checkpoints.
+#include <algorithm>
 #include <csignal>
 #include <chrono>
 #include <cmath>
@@ -17,6 +18,7 @@
 #include "measure/snapshot_of.hpp"
 #include "run/run.hpp"
 #include "run/guards.hpp"
+#include "sim/step_times.hpp"
 
 namespace demix {
 namespace {
@@ -169,8 +171,38 @@ void StageRunner::sample_probes(const std::string& stage) {
   probes_.sample_due(snapshot_of(sim_, contacts), sim_.step_count(), stage);
 }
 
+// The wall time of each part (step_times.hpp) and its share of the stages'
+// wall time; what no part holds (the loop itself, progress lines, stage
+// actions) is "other". After a resume, since the resume.
+nlohmann::json time_by_part(const StepTimes& t, const std::vector<StageReport>& stages) {
+  double wall = 0;
+  for (const StageReport& s : stages) wall += s.wall_seconds;
+  const double parts = t.total(), all = std::max(wall, parts);
+  nlohmann::json seconds, share;
+  for (std::size_t k = 0; k < t.seconds.size(); ++k) {
+    seconds[kStepPartNames[k]] = t.seconds[k];
+    share[kStepPartNames[k]] = all > 0 ? t.seconds[k] / all : 0.0;
+  }
+  seconds["other"] = all - parts;
+  share["other"] = all > 0 ? (all - parts) / all : 0.0;
+  return {{"seconds", seconds}, {"share", share}};
+}
+
+// "pairs 41.2 %, walls 12.0 %, ...": the parts of 0.1 % or more, largest first.
+std::string time_by_part_line(const nlohmann::json& j) {
+  std::vector<std::pair<double, std::string>> parts;
+  for (auto it = j["share"].begin(); it != j["share"].end(); ++it)
+    if (it.value().get<double>() >= 0.001) parts.emplace_back(it.value().get<double>(), it.key());
+  std::sort(parts.begin(), parts.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::string line;
+  for (const auto& [f, name] : parts) line += fmt::format("{}{} {:.1f} %", line.empty() ? "" : ", ", name, 100 * f);
+  return line;
+}
+
 void StageRunner::summary(const std::string& status, const std::string& error) {
   nlohmann::json extra = extra_;
+  extra["time_by_part"] = time_by_part(sim_.times(), report_.stages);
+  if (status == "ok") std::fprintf(stderr, "time by part: %s\n", time_by_part_line(extra["time_by_part"]).c_str());
   // The stage under way, so that `demix analyze` can tell which stage the
   // frames after the last finished one belong to (stages run in order, but a
   // summary that does not say so is not trusted).
@@ -202,6 +234,7 @@ void StageRunner::start_fresh() {
 }
 
 void StageRunner::checkpoint() {
+  PartTimer timer(sim_.times(), StepPart::Checkpoints);
   BinaryWriter w;
   sim_.save_state(w);
   w.put_string(rng_.state());
@@ -396,7 +429,10 @@ bool StageRunner::stage_loop(const StageConfig& st) {
     }
     for (std::size_t q = 0; q < st.pours.size(); ++q) {
       const std::size_t before = sim_.particles().size();
-      run_pour(sim_, st.pours[q], pours_[q], sim_.time() - stage_start_, rng_, report_.warnings);
+      {
+        PartTimer timer(sim_.times(), StepPart::Insertion);
+        run_pour(sim_, st.pours[q], pours_[q], sim_.time() - stage_start_, rng_, report_.warnings);
+      }
       if (sim_.particles().size() != before) {
         refresh_skin();
         sim_.compute_forces();
@@ -407,9 +443,15 @@ bool StageRunner::stage_loop(const StageConfig& st) {
     ++k_;
     rep_.particle_steps += static_cast<double>(sim_.particles().size());
     guards_.after_step(sim_, st.name, lost_before, energy_input);
-    if (k_ % ts_every_ == 0) out_.write_timeseries_row(sim_, st.name);
-    if (every > 0 && k_ % every == 0) out_.write_frame(sim_);
-    sample_probes(st.name);
+    if (k_ % ts_every_ == 0 || (every > 0 && k_ % every == 0)) {
+      PartTimer timer(sim_.times(), StepPart::Output);
+      if (k_ % ts_every_ == 0) out_.write_timeseries_row(sim_, st.name);
+      if (every > 0 && k_ % every == 0) out_.write_frame(sim_);
+    }
+    {
+      PartTimer timer(sim_.times(), StepPart::Probes);
+      sample_probes(st.name);
+    }
     if ((k_ & 63) == 0) {
       // The speed of this process in this stage: after a resume, from the resume.
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - stage_t0_).count();

@@ -125,14 +125,24 @@ void Simulation::particles_reordered(const std::vector<std::int64_t>& order, con
 
 void Simulation::step() {
   // Velocity Verlet, first half: v(t+dt/2) = v(t) + dt/2 F(t)/m; x(t+dt) = x(t) + dt v(t+dt/2).
-  bool moved = integrator_.first_half(particles_, nlist_, dt_, threads_, step_);
+  bool moved;
+  {
+    PartTimer timer(times_, StepPart::Integration);
+    moved = integrator_.first_half(particles_, nlist_, dt_, threads_, step_);
+  }
   // Bodies after the spheres: they place their particles over the drift.
-  if (bodies_.size() > 0) moved = body_integrator_.first_half(bodies_, particles_, nlist_, dt_, threads_) || moved;
+  if (bodies_.size() > 0) {
+    PartTimer timer(times_, StepPart::Bodies);
+    moved = body_integrator_.first_half(bodies_, particles_, nlist_, dt_, threads_) || moved;
+  }
   time_ += dt_;
   ++step_;
   // If any particle left, the list no longer covers the rest.
-  const auto map = domain_.remove_escaped(particles_, bodies_);
-  if (!map.empty()) particles_compacted(map);
+  {
+    PartTimer timer(times_, StepPart::Removal);
+    const auto map = domain_.remove_escaped(particles_, bodies_);
+    if (!map.empty()) particles_compacted(map);
+  }
   // Forces at t+dt, then the second half: v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m.
   compute_forces(dt_, moved, true);
 }
@@ -153,20 +163,40 @@ void Simulation::rebuild_lists() {
 void Simulation::compute_forces(double history_dt, std::optional<bool> moved, bool finish_step) {
   walls_.refresh_poses(time_);
   Particles& p = particles_;
-  const bool rebuild = moved ? *moved || !nlist_.covers(p) : nlist_.needs_rebuild(p, threads_);
-  // Superquadrics are on no sphere path, so a wall must have its lists, in
-  // which they are not, before it checks any particle.
-  const bool lists_needed = bodies_.size() > 0 && !walls_.lists_complete();
-  if (rebuild || walls_.moved_too_far(nlist_.skin()) || lists_needed) rebuild_lists();
+  {
+    PartTimer timer(times_, StepPart::Lists);
+    const bool rebuild = moved ? *moved || !nlist_.covers(p) : nlist_.needs_rebuild(p, threads_);
+    // Superquadrics are on no sphere path, so a wall must have its lists, in
+    // which they are not, before it checks any particle.
+    const bool lists_needed = bodies_.size() > 0 && !walls_.lists_complete();
+    if (rebuild || walls_.moved_too_far(nlist_.skin()) || lists_needed) rebuild_lists();
+  }
   stats_ = {};
-  // Starts every force at the weight (a body adds its own once, in gather).
-  pairs_.compute(p, materials_, nlist_, gravity_, body_integrator_.weight_masses(p, bodies_), history_dt, threads_,
-                 step_, stats_);
-  if (!nlist_.shape_pairs().empty() || shape_pairs_.pairs() > 0)
+  {
+    PartTimer timer(times_, StepPart::Pairs);
+    // Starts every force at the weight (a body adds its own once, in gather).
+    pairs_.compute(p, materials_, nlist_, gravity_, body_integrator_.weight_masses(p, bodies_), history_dt, threads_,
+                   step_, stats_);
+  }
+  if (!nlist_.shape_pairs().empty() || shape_pairs_.pairs() > 0) {
+    PartTimer timer(times_, StepPart::ShapePairs);
     shape_pairs_.compute(p, bodies_, shapes_, materials_, nlist_, history_dt, threads_, stats_);
+  }
+  // The wall part's time, less its mesh and superquadric loops (their own parts).
+  auto walls_done = [&](StepTimes::Clock::time_point since) {
+    times_.add(StepPart::Walls, since);
+    times_.seconds[static_cast<std::size_t>(StepPart::Walls)] -= stats_.mesh_wall_seconds + stats_.shape_wall_seconds;
+    times_.seconds[static_cast<std::size_t>(StepPart::MeshWalls)] += stats_.mesh_wall_seconds;
+    times_.seconds[static_cast<std::size_t>(StepPart::ShapeWalls)] += stats_.shape_wall_seconds;
+  };
   if (!finish_step) {
+    const auto walls_start = StepTimes::Clock::now();
     walls_.compute(p, bodies_, shapes_, materials_, history_dt, threads_, step_, nullptr, stats_);
-    body_integrator_.gather(bodies_, p, gravity_, threads_);
+    walls_done(walls_start);
+    if (bodies_.size() > 0) {
+      PartTimer timer(times_, StepPart::Bodies);
+      body_integrator_.gather(bodies_, p, gravity_, threads_);
+    }
     return;
   }
   // The second half-kick goes with the wall loop's runs, while each is in
@@ -175,15 +205,20 @@ void Simulation::compute_forces(double history_dt, std::optional<bool> moved, bo
   const std::function<void(std::size_t, std::size_t)> kick = [&](std::size_t begin, std::size_t end) {
     integrator_.second_half(p, begin, end);
   };
-  if (!walls_.compute(p, bodies_, shapes_, materials_, history_dt, threads_, step_, &kick, stats_)) {
+  const auto walls_start = StepTimes::Clock::now();
+  const bool kicked = walls_.compute(p, bodies_, shapes_, materials_, history_dt, threads_, step_, &kick, stats_);
+  walls_done(walls_start);
+  if (!kicked) {
     // A mesh wall's forces come last, serially: the kick could not go with the
     // wall loop's runs. It takes the wall loop's thread ranges of this step.
+    PartTimer timer(times_, StepPart::Integration);
     const auto& cut = walls_.ranges();
     const int ranges = static_cast<int>(cut.size()) - 1;
     parallel_for(ranges, static_cast<std::size_t>(ranges),
                  [&](std::size_t t) { integrator_.second_half(p, cut[t], cut[t + 1]); });
   }
   if (bodies_.size() > 0) {
+    PartTimer timer(times_, StepPart::Bodies);
     body_integrator_.gather(bodies_, p, gravity_, threads_);
     body_integrator_.second_half(bodies_, p, dt_, threads_);
   }

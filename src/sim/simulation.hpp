@@ -39,6 +39,7 @@
 #include "sim/spatial_order.hpp"
 #include "sim/sphere_verlet.hpp"
 #include "sim/step_stats.hpp"
+#include "sim/step_times.hpp"
 #include "sim/wall_forces.hpp"
 #include "state/bodies.hpp"
 #include "state/particles.hpp"
@@ -117,6 +118,10 @@ class Simulation {
   double time_step() const { return dt_; }
   Vec3 gravity() const { return gravity_; }
   const StepStats& stats() const { return stats_; }
+  // Wall time by part of the step since the simulation was made (step_times.hpp);
+  // the run loop adds its own parts (insertion, probes, output, checkpoints).
+  StepTimes& times() { return times_; }
+  const StepTimes& times() const { return times_; }
   std::size_t lost_particles() const { return domain_.lost(); }
   // Particles removed by the last step (they left the domain).
   using Removed = Domain::Removed;
@@ -190,6 +195,7 @@ class Simulation {
   std::int64_t step_ = 0;
   std::int64_t next_id_ = 1;
   StepStats stats_;
+  StepTimes times_;
 };
 
 }  // namespace demix

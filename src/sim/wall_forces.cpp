@@ -8,6 +8,7 @@
 // thread count either. Mesh walls come after the others (serial, see
 // mesh_wall_forces).
 #include <algorithm>
+#include <chrono>
 
 #include "contact/contact_law.hpp"
 #include "core/parallel.hpp"
@@ -265,11 +266,16 @@ bool WallForces::compute(Particles& p, const Bodies& b, const std::vector<Specie
       wall.torque += block_sums_[q * blocks + b].torque;
     }
   }
+  using Clock = std::chrono::steady_clock;
+  const auto mesh_start = Clock::now();
   for (std::size_t w = 0; w < walls_.size(); ++w)
     if (walls_[w].active && walls_[w].mesh)
       mesh_.compute(w, walls_[w], p, materials, has_list(w) ? &candidates_[offset_[w]] : nullptr,
                     &slots_[offset_[w]], history_dt, contacts, max_ratio);
+  const auto shape_start = Clock::now();
   shapes_.compute(walls_, offset_, slots_, p, b, shapes, materials, history_dt, contacts, max_ratio);
+  stats.mesh_wall_seconds = std::chrono::duration<double>(shape_start - mesh_start).count();
+  stats.shape_wall_seconds = std::chrono::duration<double>(Clock::now() - shape_start).count();
   stats.wall_contacts = contacts;
   stats.max_overlap_ratio = std::max(stats.max_overlap_ratio, max_ratio);
   return fuse;
