@@ -71,6 +71,15 @@ clean:
 # spheres, five fillings each (about 40 minutes on 2 cores); rewrites
 # examples/study003_hopper_chute_heap/shape_effect.{csv,json}, which the
 # study's validation check reads.
+# Study 002's shape segregation: spheres with superquadrics of n = 4.55 and
+# 10.05 (9 revolutions each) and n = 2.5 (3 revolutions) in the quick drum,
+# two at a time (about an hour on 2 cores); rewrites
+# examples/study002_drum/shape_segregation.{csv,json} and shape_annuli.png,
+# which tests/validation/study002_shape_check.py reads.
+.PHONY: study002-shape
+study002-shape: program
+	@$(PY) examples/study002_drum/shape_runs.py $(BUILD)/demix out/study002_shape --jobs $(JOBS)
+
 .PHONY: study003-shape
 study003-shape: program
 	@$(PY) examples/study003_hopper_chute_heap/shape_effect.py $(BUILD)/demix out/shape_effect --jobs $(JOBS)

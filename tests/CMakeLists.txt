@@ -39,6 +39,12 @@ add_test(NAME long_repose_superquadrics
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/long_repose_superquadrics --superquadrics)
 set_tests_properties(long_repose_superquadrics PROPERTIES LABELS long TIMEOUT 1200)
 
+# Study 002's shape segregation, on the stored runs of `make study002-shape` (seconds).
+add_test(NAME validation_study002_shape
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/study002_shape_check.py $<TARGET_FILE:demix>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/validation_study002_shape)
+set_tests_properties(validation_study002_shape PROPERTIES LABELS validation TIMEOUT 60)
+
 # Continuum models fitted to the stored DEM results of studies 001 and 002 (seconds of CPU each).
 foreach(study 001 002)
   add_test(NAME validation_study${study}_continuum
