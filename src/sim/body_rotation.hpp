@@ -11,6 +11,7 @@
 // A quaternion is four T (w, x, y, z); p is the conjugate momentum
 // p = 2 q (0, L_body) of Bodies.
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 
 #include "core/lanes.hpp"
@@ -30,28 +31,28 @@ struct Quat {
 // per value; the rotation angles of a time step are far below pi/4.
 inline constexpr double kPolynomialLimit = std::numbers::pi / 4;
 
+// The Taylor coefficients, highest power first: (-1)^k / (2k+1)! for sin(x) / x
+// and (-1)^k / (2k)! for cos(x), each as a polynomial in z = x^2.
+inline constexpr double kSinCoefficients[] = {1.0 / 355687428096000.0, -1.0 / 1307674368000.0, 1.0 / 6227020800.0,
+                                              -1.0 / 39916800.0,       1.0 / 362880.0,          -1.0 / 5040.0,
+                                              1.0 / 120.0,             -1.0 / 6.0};
+inline constexpr double kCosCoefficients[] = {1.0 / 20922789888000.0, -1.0 / 87178291200.0, 1.0 / 479001600.0,
+                                              -1.0 / 3628800.0,       1.0 / 40320.0,        -1.0 / 720.0,
+                                              1.0 / 24.0,             -0.5};
+
+// Horner's rule: sum of c[i] z^(n-1-i).
+template <class T, std::size_t N>
+[[gnu::always_inline]] inline T horner(const T& z, const double (&c)[N]) {
+  T r = T(c[0]);
+  for (std::size_t i = 1; i < N; ++i) r = r * z + c[i];
+  return r;
+}
+
 template <class T>
 [[gnu::always_inline]] inline void small_sincos(const T& x, T& s, T& c) {
   const T z = x * x;
-  // 1/(2k+1)! and 1/(2k)!, alternating in sign.
-  T ps = T(1.0 / 355687428096000.0);
-  ps = ps * z - 1.0 / 1307674368000.0;
-  ps = ps * z + 1.0 / 6227020800.0;
-  ps = ps * z - 1.0 / 39916800.0;
-  ps = ps * z + 1.0 / 362880.0;
-  ps = ps * z - 1.0 / 5040.0;
-  ps = ps * z + 1.0 / 120.0;
-  ps = ps * z - 1.0 / 6.0;
-  s = x + x * (z * ps);
-  T pc = T(1.0 / 20922789888000.0);
-  pc = pc * z - 1.0 / 87178291200.0;
-  pc = pc * z + 1.0 / 479001600.0;
-  pc = pc * z - 1.0 / 3628800.0;
-  pc = pc * z + 1.0 / 40320.0;
-  pc = pc * z - 1.0 / 720.0;
-  pc = pc * z + 1.0 / 24.0;
-  pc = pc * z - 0.5;
-  c = 1.0 + z * pc;
+  s = x + x * (z * horner(z, kSinCoefficients));
+  c = 1.0 + z * horner(z, kCosCoefficients);
 }
 
 // sin and cos of any angle: the polynomial, and on a lane beyond its range
