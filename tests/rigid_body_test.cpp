@@ -389,6 +389,69 @@ TEST(RigidBody, ClumpsGiveTheSameBitsForAnyThreadCountAndAfterACheckpoint) {
   EXPECT_GT(moved, 1e-3) << "the bed was moving";
 }
 
+// Bodies are renumbered in the order of their first particles whenever the
+// particles are renumbered along space (Simulation::bodies_follow_particles):
+// each body must still own its particles (same id, each particle at its
+// place in the body), and a free sphere in a block of clump particles, whose
+// kick the sphere integrator no longer skips with its block, must still fall
+// as a free sphere: Verlet is exact under a constant force.
+TEST(RigidBody, BodiesFollowTheirParticlesAndFreeSpheresAmongThemStillMove) {
+  const Species s{"p", 2500, 5e7, 0.25};
+  PairInput pi;
+  pi.friction = 0.5;
+  const double dt = 2e-6, g = 9.81;
+  Simulation sim = testing::make_sim(s, pi, dt, {0, 0, -g});
+  const ClumpShape tri = clump_of({{{0, 0, 0}, 1e-3}, {{1.4e-3, 0, 0}, 0.9e-3}, {{0.6e-3, 1.2e-3, 0}, 0.8e-3}});
+  Rng rng(5);
+  // Made in the reverse of the store's spatial order (top layer first, -x
+  // first), with one free sphere among them, far enough from all.
+  for (int k = 299; k >= 0; --k) {
+    const Vec3 x{5e-3 * (k % 10), 5e-3 * ((k / 10) % 10), 5e-3 * (k / 100)};
+    sim.add_clump(0, tri, 0, 1.0, x, random_orientation(rng), {});
+    if (k == 155) sim.add_particle(0, 1e-3, x + Vec3{2.5e-3, 2.5e-3, 2.5e-3});
+  }
+  std::size_t free_slot = sim.particles().size();
+  const auto free_id = [&] {
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      if (sim.particles().body[i] < 0) return sim.particles().id[i];
+    return std::int64_t{-1};
+  }();
+  ASSERT_GE(free_id, 0);
+  const double z0 = [&] {
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      if (sim.particles().id[i] == free_id) return sim.particles().x[i].z;
+    return 0.0;
+  }();
+  sim.compute_forces();
+  const int steps = 500;
+  for (int k = 0; k < steps; ++k) sim.step();
+  const Particles& p = sim.particles();
+  const Bodies& b = sim.bodies();
+  ASSERT_EQ(b.size(), 300u);
+  std::vector<std::size_t> first(b.size(), p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.body[i] < 0) {
+      free_slot = i;
+      continue;
+    }
+    const auto k = static_cast<std::size_t>(p.body[i]);
+    first[k] = std::min(first[k], i);
+    EXPECT_EQ(p.id[i], b.id[k]) << "slot " << i;
+    EXPECT_LT(norm(p.x[i] - (b.x[k] + rotate(b.q[k], p.body_offset[i]))), 1e-15) << "slot " << i;
+  }
+  bool made_order = true;
+  for (std::size_t k = 1; k < b.size(); ++k) {
+    EXPECT_LT(first[k - 1], first[k]) << "body " << k;
+    made_order = made_order && b.id[k - 1] < b.id[k];
+  }
+  EXPECT_FALSE(made_order) << "the bodies were renumbered";
+  ASSERT_LT(free_slot, p.size());
+  EXPECT_EQ(p.id[free_slot], free_id);
+  const double t = steps * dt;
+  EXPECT_NEAR(p.x[free_slot].z, z0 - 0.5 * g * t * t, 1e-12);
+  EXPECT_NEAR(p.v[free_slot].z, -g * t, 1e-12);
+}
+
 // The polynomial sine and cosine of the sub-rotations (sim/body_rotation.hpp)
 // against the library's, over their whole range and at tiny angles.
 TEST(RigidBody, PolynomialSineAndCosineAreTheLibrarysToTwoUnitsInTheLastPlace) {

@@ -175,6 +175,8 @@ class Simulation {
   // per-particle state follows.
   void particles_compacted(const std::vector<std::int64_t>& map);
   void particles_reordered(const std::vector<std::int64_t>& order, const std::vector<std::int64_t>& map);
+  // Renumber the bodies in the order their first particles have in the store.
+  void bodies_follow_particles();
 
   MaterialTable materials_;
   std::vector<SpeciesShape> shapes_;  // [species]

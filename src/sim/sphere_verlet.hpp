@@ -24,6 +24,8 @@ namespace demix {
 
 class SphereVerlet {
  public:
+  // Particles per flag of free_blocks_.
+  static constexpr std::size_t kBlock = 64;
   // Particles were added, removed, renumbered or loaded: the kept quotients
   // no longer match their slots.
   void particles_changed() { stale_ = true; }
@@ -41,6 +43,10 @@ class SphereVerlet {
   // dt/2 over mass and over moment of inertia, per particle and component
   // (3 n each).
   std::vector<double> lin_, ang_;
+  // Per block of kBlock particles: it holds a free one (not a rigid body's).
+  // Empty when every particle is free.
+  std::vector<char> free_blocks_;
+  const char* free_blocks() const { return free_blocks_.empty() ? nullptr : free_blocks_.data(); }
   double half_ = 0;
   bool stale_ = true;
   std::vector<char> moved_;      // per thread share of the drift: a particle moved too far

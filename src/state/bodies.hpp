@@ -71,22 +71,36 @@ struct Bodies {
     return x.size() - 1;
   }
 
+  // f(array) for every per-body array: what compacting and renumbering move.
+  template <class F>
+  void each_array(F&& f) {
+    f(id); f(species); f(shape); f(scale); f(mass); f(volume); f(inertia); f(x); f(v); f(q); f(conj); f(omega);
+    f(force); f(torque); f(is_superquadric); f(superquadric);
+  }
+
   // Keep only bodies with keep[b], in order. Returns the old -> new map (-1: removed).
   std::vector<std::int64_t> compact(const std::vector<char>& keep) {
     std::vector<std::int64_t> map(size(), -1);
     std::size_t n = 0;
-    for (std::size_t b = 0; b < size(); ++b) {
-      if (!keep[b]) continue;
-      map[b] = static_cast<std::int64_t>(n);
-      id[n] = id[b]; species[n] = species[b]; shape[n] = shape[b]; scale[n] = scale[b]; mass[n] = mass[b]; volume[n] = volume[b];
-      inertia[n] = inertia[b]; x[n] = x[b]; v[n] = v[b]; q[n] = q[b]; conj[n] = conj[b]; omega[n] = omega[b];
-      force[n] = force[b]; torque[n] = torque[b]; is_superquadric[n] = is_superquadric[b];
-      superquadric[n] = superquadric[b];
-      ++n;
-    }
-    id.resize(n); species.resize(n); shape.resize(n); scale.resize(n); mass.resize(n); volume.resize(n); inertia.resize(n);
-    x.resize(n); v.resize(n); q.resize(n); conj.resize(n); omega.resize(n); force.resize(n); torque.resize(n);
-    is_superquadric.resize(n); superquadric.resize(n);
+    for (std::size_t b = 0; b < size(); ++b)
+      if (keep[b]) map[b] = static_cast<std::int64_t>(n++);
+    each_array([&](auto& a) {
+      for (std::size_t b = 0; b < map.size(); ++b)
+        if (map[b] >= 0) a[static_cast<std::size_t>(map[b])] = a[b];
+      a.resize(n);
+    });
+    return map;
+  }
+
+  // Renumber: new body k is old body order[k] (a permutation). Returns the
+  // old -> new map.
+  std::vector<std::int64_t> permute(const std::vector<std::int64_t>& order) {
+    std::vector<std::int64_t> map(size());
+    for (std::size_t k = 0; k < order.size(); ++k) map[static_cast<std::size_t>(order[k])] = static_cast<std::int64_t>(k);
+    each_array([&](auto& a) {
+      auto copy = a;
+      for (std::size_t k = 0; k < order.size(); ++k) a[k] = copy[static_cast<std::size_t>(order[k])];
+    });
     return map;
   }
 
