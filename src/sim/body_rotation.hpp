@@ -83,19 +83,29 @@ template <int K, class T>
   if constexpr (K == 2) return {-a.z, a.y, -a.x, a.w};
 }
 
+// 1 / (4 I) per principal axis, 0 for a zero moment (a body of one point on
+// that axis does not turn about it). The sub-rotations and the angular
+// velocity multiply by these: three divisions a step where every use dividing
+// made twelve (a division costs several multiplications on a SIMD lane).
+template <class T>
+[[gnu::always_inline]] inline Vec3T<T> quarter_inverse(const Vec3T<T>& inertia) {
+  auto one = [](const T& i) {
+    const auto has = i > 0.0;
+    return select(has, 1.0 / (4.0 * select(has, i, T(1.0))), T(0.0));
+  };
+  return {one(inertia.x), one(inertia.y), one(inertia.z)};
+}
+
 // One sub-rotation about body axis K over dt: with phi = p . P_K q / (4 I_K)
 // (half the angular velocity about that axis), q and p turn by the angle
 // dt phi in the planes of (q, P_K q) and (p, P_K p). Exact for a body
-// rotating about one principal axis. A zero moment (a body of one point on
-// that axis) does not turn.
+// rotating about one principal axis. inv4: 1 / (4 I_K) (quarter_inverse).
 template <int K, class T>
-[[gnu::always_inline]] inline void rotate_about(Quat<T>& q, Quat<T>& p, const T& inertia, double dt) {
+[[gnu::always_inline]] inline void rotate_about(Quat<T>& q, Quat<T>& p, const T& inv4, double dt) {
   const Quat<T> kq = permute<K>(q), kp = permute<K>(p);
   const T dotp = p.w * kq.w + p.x * kq.x + p.y * kq.y + p.z * kq.z;
-  const auto has = inertia > 0.0;
-  const T phi = select(has, dotp / (4.0 * select(has, inertia, T(1.0))), T(0.0));
   T s, c;
-  sincos_any(dt * phi, s, c);
+  sincos_any(dt * (dotp * inv4), s, c);
   q = {c * q.w + s * kq.w, c * q.x + s * kq.x, c * q.y + s * kq.y, c * q.z + s * kq.z};
   p = {c * p.w + s * kp.w, c * p.x + s * kp.x, c * p.y + s * kp.y, c * p.z + s * kp.z};
 }
@@ -103,18 +113,19 @@ template <int K, class T>
 // The free rotation over dt: R3(dt/2) R2(dt/2) R1(dt) R2(dt/2) R3(dt/2), then
 // q renormalised (each sub-rotation keeps |q| = 1 in exact arithmetic;
 // renormalising keeps round-off from accumulating over millions of steps).
+// inv4: quarter_inverse of the principal moments.
 template <class T>
-[[gnu::always_inline]] inline void no_squish(Quat<T>& q, Quat<T>& p, const Vec3T<T>& inertia, double dt) {
-  rotate_about<2>(q, p, inertia.z, 0.5 * dt);
-  rotate_about<1>(q, p, inertia.y, 0.5 * dt);
-  rotate_about<0>(q, p, inertia.x, dt);
-  rotate_about<1>(q, p, inertia.y, 0.5 * dt);
-  rotate_about<2>(q, p, inertia.z, 0.5 * dt);
+[[gnu::always_inline]] inline void no_squish(Quat<T>& q, Quat<T>& p, const Vec3T<T>& inv4, double dt) {
+  rotate_about<2>(q, p, inv4.z, 0.5 * dt);
+  rotate_about<1>(q, p, inv4.y, 0.5 * dt);
+  rotate_about<0>(q, p, inv4.x, dt);
+  rotate_about<1>(q, p, inv4.y, 0.5 * dt);
+  rotate_about<2>(q, p, inv4.z, 0.5 * dt);
   const T n = lane_sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
   const auto ok = n > 0.0;
-  const T d = select(ok, n, T(1.0));
-  q = {select(ok, q.w / d, T(1.0)), select(ok, q.x / d, T(0.0)), select(ok, q.y / d, T(0.0)),
-       select(ok, q.z / d, T(0.0))};
+  const T inv = 1.0 / select(ok, n, T(1.0));
+  q = {select(ok, q.w * inv, T(1.0)), select(ok, q.x * inv, T(0.0)), select(ok, q.y * inv, T(0.0)),
+       select(ok, q.z * inv, T(0.0))};
 }
 
 // q v q* as v + 2w (u x v) + 2 u x (u x v), u = vec(q) (core/quaternion.hpp).
@@ -136,13 +147,14 @@ template <class T>
   p.z += dt * (q.w * tb.z + q.x * tb.y - q.y * tb.x);
 }
 
-// omega = R(q) (L_body / I), L_body = vec(q* p) / 2.
+// omega = R(q) (L_body / I), L_body = vec(q* p) / 2, so that
+// L_body / I = vec(q* p) 2 inv4 (inv4 = 1 / (4 I), quarter_inverse).
 template <class T>
-[[gnu::always_inline]] inline Vec3T<T> angular_velocity(const Quat<T>& q, const Quat<T>& p, const Vec3T<T>& inertia) {
+[[gnu::always_inline]] inline Vec3T<T> angular_velocity(const Quat<T>& q, const Quat<T>& p, const Vec3T<T>& inv4) {
   const T lx = q.w * p.x - q.x * p.w - q.y * p.z + q.z * p.y;
   const T ly = q.w * p.y + q.x * p.z - q.y * p.w - q.z * p.x;
   const T lz = q.w * p.z - q.x * p.y + q.y * p.x - q.z * p.w;
-  return rotate(q, Vec3T<T>{lx * 0.5 / inertia.x, ly * 0.5 / inertia.y, lz * 0.5 / inertia.z});
+  return rotate(q, Vec3T<T>{lx * (2.0 * inv4.x), ly * (2.0 * inv4.y), lz * (2.0 * inv4.z)});
 }
 
 }  // namespace demix::body_rotation

@@ -30,8 +30,9 @@ void rotation_half(bool first, double dt, Load load, Store store) {
   Vec3T<T> torque, inertia;
   load(q, p, torque, inertia);
   br::torque_kick(q, p, torque, dt);
-  if (first) br::no_squish(q, p, inertia, dt);
-  store(q, p, br::angular_velocity(q, p, inertia));
+  const Vec3T<T> inv4 = br::quarter_inverse(inertia);
+  if (first) br::no_squish(q, p, inv4, dt);
+  store(q, p, br::angular_velocity(q, p, inv4));
 }
 
 }  // namespace
@@ -77,7 +78,7 @@ void rotate_bodies(Bodies& b, std::size_t lo, std::size_t hi, double dt, bool fi
 
 void no_squish_rotate(Quaternion& q, Quat4& p, const Vec3& inertia, double dt) {
   br::Quat<double> a{q.w, q.x, q.y, q.z}, m{p[0], p[1], p[2], p[3]};
-  br::no_squish(a, m, inertia, dt);
+  br::no_squish(a, m, br::quarter_inverse(inertia), dt);
   q = {a.w, a.x, a.y, a.z};
   p = {m.w, m.x, m.y, m.z};
 }
