@@ -90,6 +90,7 @@ void expect_same_results(bool with_mesh) {
     for (std::size_t w = 0; w < one.walls().size(); ++w) {
       EXPECT_EQ(one.walls()[w].force, s->walls()[w].force);
       EXPECT_EQ(one.walls()[w].torque, s->walls()[w].torque);
+      EXPECT_EQ(one.walls()[w].triangle_force, s->walls()[w].triangle_force);
     }
     EXPECT_EQ(one.stats().particle_contacts, s->stats().particle_contacts);
     EXPECT_EQ(one.stats().wall_contacts, s->stats().wall_contacts);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "contact/contact_law.hpp"
+#include "core/parallel.hpp"
 #include "sim/wall_contact.hpp"
 
 namespace demix {
@@ -18,42 +19,69 @@ namespace demix {
 // the saved list is kept and its triangles are collected again from the
 // current positions with margin = 2 skin, a superset of the build's.
 void MeshWallForces::collect(std::size_t w, const Wall& wall, const Particles& p, double margin, bool make_list,
-                             std::vector<std::int32_t>& list) {
+                             std::vector<std::int32_t>& list, int threads) {
   if (tri_start_.size() <= w) tri_start_.resize(w + 1);
   if (tris_.size() <= w) tris_.resize(w + 1);
   auto& start = tri_start_[w];
   auto& tris = tris_[w];
   start.assign(1, 0);
   tris.clear();
-  auto add = [&](std::size_t i) {
-    const std::size_t found = wall.mesh->near_triangles(wall.to_local(p.x[i]), p.radius[i] + margin, tris);
-    if (found > 0 || !make_list) start.push_back(static_cast<std::int32_t>(tris.size()));
-    return found > 0;
-  };
   if (!make_list) {
-    for (std::int32_t i : list) add(static_cast<std::size_t>(i));
+    for (std::int32_t i : list) {
+      wall.mesh->near_triangles(wall.to_local(p.x[i]), p.radius[i] + margin, tris);
+      start.push_back(static_cast<std::int32_t>(tris.size()));
+    }
     return;
   }
+  // Chunks of particles on the threads, each with its own candidates and
+  // triangles, joined in chunk order: the lists of one thread's loop.
+  const std::size_t n = p.size();
+  const std::size_t chunks = threads > 1 && n > 4096 ? 4 * static_cast<std::size_t>(threads) : 1;
+  if (chunk_lists_.size() < chunks) chunk_lists_.resize(chunks);
+  parallel_for(
+      threads, chunks,
+      [&](std::size_t c) {
+        ChunkLists& out = chunk_lists_[c];
+        out.list.clear();
+        out.counts.clear();
+        out.tris.clear();
+        for (std::size_t i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
+          if (p.shaped[i]) continue;  // superquadrics: the shape path's
+          const std::size_t found = wall.mesh->near_triangles(wall.to_local(p.x[i]), p.radius[i] + margin, out.tris);
+          if (found == 0) continue;
+          out.list.push_back(static_cast<std::int32_t>(i));
+          out.counts.push_back(static_cast<std::int32_t>(found));
+        }
+      },
+      Schedule::Dynamic);
   list.clear();
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (!p.shaped[i] && add(i)) list.push_back(static_cast<std::int32_t>(i));  // superquadrics: the shape path's
+  for (std::size_t c = 0; c < chunks; ++c) {
+    const ChunkLists& in = chunk_lists_[c];
+    list.insert(list.end(), in.list.begin(), in.list.end());
+    tris.insert(tris.end(), in.tris.begin(), in.tris.end());
+    for (std::int32_t k : in.counts) start.push_back(start.back() + k);
+  }
 }
-
 
 // Each particle's resolved contacts (mesh_surface.hpp) are matched to its
 // contact slots by normal, so that a contact sliding from one triangle to the
-// next keeps its tangential history.
-void MeshWallForces::compute(std::size_t w, Wall& wall, Particles& p, const MaterialTable& materials,
-                             const std::vector<std::int32_t>* candidates, WallSlot* slots, double history_dt,
-                             std::size_t& contacts, double& max_ratio) const {
+// next keeps its tangential history. What a contact adds to the wall's sums
+// goes to `records` (add_records), so that runs of candidates can go on any
+// thread: a candidate's own state (force, torque, contact slots) is its own.
+void MeshWallForces::run(std::size_t w, Wall& wall, Particles& p, const MaterialTable& materials,
+                         const std::vector<std::int32_t>* candidates, WallSlot* slots, double history_dt,
+                         std::size_t from, std::size_t to, std::vector<MeshWallRecord>* records,
+                         std::size_t& contacts_out, double& max_ratio_out) const {
+  // Counted here, not through the references: a store through them at every
+  // contact could alias the particles' arrays for the compiler.
+  std::size_t contacts = 0;
+  double max_ratio = 0;
   const MeshSurface& mesh = *wall.mesh;
-  std::fill(wall.triangle_force.begin(), wall.triangle_force.end(), 0.0);
   const bool use_list = candidates != nullptr;
-  const std::size_t count = use_list ? candidates->size() : p.size();
   const WallPoseView view(wall);
   constexpr int K = Wall::kMeshSlots;
   MeshContact found[K];
-  for (std::size_t q = 0; q < count; ++q) {
+  for (std::size_t q = from; q < to; ++q) {
     const std::size_t i = use_list ? static_cast<std::size_t>((*candidates)[q]) : q;
     const double ri = p.radius[i];
     const int n = use_list ? mesh.contacts_among(view.local(p.x[i]), ri, tris_[w].data() + tri_start_[w][q],
@@ -97,12 +125,28 @@ void MeshWallForces::compute(std::size_t w, Wall& wall, Particles& p, const Mate
           evaluate_contact(materials.pair(p.species[i], wall.species), g, slots[s].hist[i], history_dt);
       p.force[i] += r.force;
       p.torque[i] += r.torque_i;
-      wall.force -= r.force;
-      wall.torque += cross(cp - view.ref, -r.force) + r.torque_j;
-      wall.triangle_force[found[c].triangle] += std::fabs(r.normal_force);
+      const Vec3 torque = cross(cp - view.ref, -r.force) + r.torque_j;
+      if (records) {
+        records->push_back({r.force, torque, std::fabs(r.normal_force), found[c].triangle, static_cast<std::int32_t>(w)});
+      } else {
+        wall.force -= r.force;
+        wall.torque += torque;
+        wall.triangle_force[static_cast<std::size_t>(found[c].triangle)] += std::fabs(r.normal_force);
+      }
       ++contacts;
       max_ratio = std::max(max_ratio, g.overlap / ri);
     }
+  }
+  contacts_out += contacts;
+  max_ratio_out = std::max(max_ratio_out, max_ratio);
+}
+
+void MeshWallForces::add_records(std::vector<Wall>& walls, const std::vector<MeshWallRecord>& records) {
+  for (const MeshWallRecord& r : records) {
+    Wall& wall = walls[static_cast<std::size_t>(r.wall)];
+    wall.force -= r.force;
+    wall.torque += r.torque;
+    wall.triangle_force[static_cast<std::size_t>(r.triangle)] += r.normal_force;
   }
 }
 

@@ -183,7 +183,7 @@ void Simulation::rebuild_lists() {
     if (!order.empty()) particles_reordered(order, p.permute(order));
   }
   nlist_.build(p, threads_);
-  walls_.build_candidates(p, nlist_.skin());
+  walls_.build_candidates(p, nlist_.skin(), threads_);
 }
 
 void Simulation::compute_forces(double history_dt, std::optional<bool> moved, bool finish_step) {

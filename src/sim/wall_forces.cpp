@@ -5,8 +5,8 @@
 // order, so every particle adds its wall forces in the same order whatever the
 // thread count; a wall's total force and torque are summed per fixed block of
 // particles and then over blocks in order, so the totals do not depend on the
-// thread count either. Mesh walls come after the others (serial, see
-// mesh_wall_forces).
+// thread count either. A run's mesh-wall contacts come after its other
+// walls' (mesh_wall_forces.hpp).
 #include <algorithm>
 #include <chrono>
 
@@ -49,7 +49,7 @@ void WallForces::refresh_poses(double time) {
 // moved more than half the skin (the neighbour list's own rule) and no point of
 // the wall near the particles has moved more than half the skin
 // (walls_moved_too_far): a particle not on the list cannot reach the wall.
-void WallForces::build_candidates(const Particles& p, double skin) {
+void WallForces::build_candidates(const Particles& p, double skin, int threads) {
   candidates_.assign(slots_.size(), {});
   candidate_pose_.assign(walls_.size(), Pose{});
   candidate_reach_.assign(walls_.size(), 0.0);
@@ -65,21 +65,37 @@ void WallForces::build_candidates(const Particles& p, double skin) {
     candidate_reach_[w] = reach;
     const std::size_t base = offset_[w];
     if (wall.mesh) {
-      mesh_.collect(w, wall, p, skin, true, candidates_[base]);
+      mesh_.collect(w, wall, p, skin, true, candidates_[base], threads);
       continue;
     }
-    for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
-      const std::size_t slot = base + k;
-      auto& list = candidates_[slot];
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        if (p.shaped[i]) continue;  // a superquadric: the shape path's (shape_wall_forces.hpp)
-        if (touch(wall.primitives[k], wall.to_local(p.x[i]), p.radius[i] + skin)) {
-          list.push_back(static_cast<std::int32_t>(i));
-        } else if (slots_[slot].touching[i]) {
-          slots_[slot].forget(i);
-        }
+    // Chunks of particles on the threads, their lists joined in chunk order:
+    // the lists of one thread's loop.
+    const std::size_t n = p.size(), primitives = wall.primitives.size();
+    const std::size_t chunks = threads > 1 && n > 4096 ? 4 * static_cast<std::size_t>(threads) : 1;
+    chunk_lists_.resize(std::max(chunk_lists_.size(), chunks * primitives));
+    parallel_for(
+        threads, chunks,
+        [&](std::size_t c) {
+          for (std::size_t k = 0; k < primitives; ++k) {
+            auto& list = chunk_lists_[c * primitives + k];
+            list.clear();
+            const std::size_t slot = base + k;
+            for (std::size_t i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
+              if (p.shaped[i]) continue;  // a superquadric: the shape path's (shape_wall_forces.hpp)
+              if (touch(wall.primitives[k], wall.to_local(p.x[i]), p.radius[i] + skin)) {
+                list.push_back(static_cast<std::int32_t>(i));
+              } else if (slots_[slot].touching[i]) {
+                slots_[slot].forget(i);
+              }
+            }
+          }
+        },
+        Schedule::Dynamic);
+    for (std::size_t k = 0; k < primitives; ++k)
+      for (std::size_t c = 0; c < chunks; ++c) {
+        const auto& part = chunk_lists_[c * primitives + k];
+        candidates_[base + k].insert(candidates_[base + k].end(), part.begin(), part.end());
       }
-    }
   }
   candidates_valid_.assign(walls_.size(), 0);
   for (std::size_t w = 0; w < walls_.size(); ++w) candidates_valid_[w] = walls_[w].active;
@@ -182,30 +198,29 @@ bool WallForces::compute(Particles& p, const Bodies& b, const std::vector<Specie
   const std::size_t n = p.size();
   // The primitives of the active walls that are not meshes, in wall order.
   parts_.clear();
-  bool any_mesh = false;
+  meshes_.clear();
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
     wall.force = {};
     wall.torque = {};
     if (!wall.active) continue;
     if (wall.mesh) {
-      any_mesh = true;
+      std::fill(wall.triangle_force.begin(), wall.triangle_force.end(), 0.0);
+      const std::vector<std::int32_t>* list = has_list(w) ? &candidates_[offset_[w]] : nullptr;
+      meshes_.push_back({w, 0, offset_[w], list ? (list->empty() ? &kNoCandidate : list->data()) : nullptr,
+                         list ? list->size() : n});
       continue;
     }
     // A wall switched on since the last rebuild has no list yet.
     const bool use_list = has_list(w);
-    // An empty list is a list (no candidate), not "every particle": its
-    // data() may be null, so it points at a dummy instead.
-    static const std::int32_t kNone = 0;
     for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
       const std::size_t slot = offset_[w] + k;
-      const std::int32_t* list = candidates_[slot].empty() ? &kNone : candidates_[slot].data();
+      const std::int32_t* list = candidates_[slot].empty() ? &kNoCandidate : candidates_[slot].data();
       parts_.push_back({w, k, slot, use_list ? list : nullptr, use_list ? candidates_[slot].size() : n});
     }
   }
   // Each thread takes a range of particles: their candidates of every
-  // primitive in turn, in runs of kRun particles, and then, when the forces
-  // are complete (no mesh wall is left to add to them), the run's second
+  // primitive in turn, in runs of kRun particles, and then the run's second
   // half-kick while it is in cache. A candidate list is ascending, so a run's
   // candidates are one stretch of it. Every particle thus adds its wall forces
   // in wall order whatever the thread count. A wall's total is summed per
@@ -214,14 +229,28 @@ bool WallForces::compute(Particles& p, const Bodies& b, const std::vector<Specie
   // either. The ranges follow the threads' measured speeds here (their own
   // RangeBalance: the floor's candidates are the lowest particles, so equal
   // ranges are not equal work).
-  // The kick goes with the runs unless forces are still to come after the
-  // loop: a mesh wall's, or a superquadric's (whose kick is its body's, so
-  // the runs' kick of its particle is a no-op anyway).
-  const bool fuse = after_run && !any_mesh;
+  //
+  // Mesh walls come after the other walls for each particle. On several
+  // threads, each run's mesh contacts follow its primitives' in the loop,
+  // their sums on the wall recorded per run and added in run order
+  // afterwards, which is the order of one thread's sweep
+  // (mesh_wall_forces.hpp). On one thread the meshes take one sweep over
+  // their candidates after the loop and the kick is left to the caller: on the
+  // vibrated-cylinder benchmark (bench/vibrated_cylinder) that ran 3 % faster
+  // than the meshes inside the runs, whereas on two threads the meshes inside
+  // the runs took the step from 1.43 s to 1.06 s (all three give the same
+  // bits). Superquadrics' wall forces come after the loop, but their kick is
+  // their body's (the runs' kick of their particle is a no-op).
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   const std::size_t parts = parts_.size();
   block_sums_.assign(parts * blocks, BlockSum{});
   const int ranges = threads > 1 && n > 1000 ? threads : 1;
+  const bool meshes_in_runs = !meshes_.empty() && ranges > 1;
+  const bool kick_in_runs = after_run && (meshes_.empty() || meshes_in_runs);
+  if (meshes_in_runs) {
+    if (mesh_records_.size() < blocks) mesh_records_.resize(blocks);
+    for (std::size_t b = 0; b < blocks; ++b) mesh_records_[b].clear();
+  }
   if (step % 50 == 0) balance_.update();
   balance_.cut(ranges, n, kBlock, cut_);
   // Runs of the ranges, taken by whichever thread is free (chunk_queue.hpp);
@@ -229,25 +258,29 @@ bool WallForces::compute(Particles& p, const Bodies& b, const std::vector<Specie
   chunks_.reset(cut_, kRun);
   range_contacts_.assign(ranges, 0);
   range_max_ratio_.assign(ranges, 0.0);
+  range_mesh_seconds_.assign(ranges, 0.0);
   parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
     const auto start = RangeBalance::Clock::now();
     std::size_t lo, hi, done = 0;
     while (chunks_.next(t, lo, hi)) {
       done += hi - lo;
       for (std::size_t q = 0; q < parts; ++q) {
-        const Part& part = parts_[q];
-        std::size_t from = lo, to = hi;
-        if (part.list) {
-          const std::int32_t* end = part.list + part.count;
-          from = static_cast<std::size_t>(std::lower_bound(part.list, end, static_cast<std::int32_t>(lo)) - part.list);
-          to = static_cast<std::size_t>(std::lower_bound(part.list + from, end, static_cast<std::int32_t>(hi)) -
-                                        part.list);
-        }
+        const auto [from, to] = run_of(parts_[q], lo, hi);
         if (from < to)
-          primitive_run(p, materials, part, from, to, history_dt, &block_sums_[q * blocks], range_contacts_[t],
+          primitive_run(p, materials, parts_[q], from, to, history_dt, &block_sums_[q * blocks], range_contacts_[t],
                         range_max_ratio_[t]);
       }
-      if (fuse) (*after_run)(lo, hi);
+      if (meshes_in_runs) {
+        const auto mesh_start = RangeBalance::Clock::now();
+        for (const Part& m : meshes_) {
+          const auto [from, to] = run_of(m, lo, hi);
+          if (from < to)  // a run starts at a block: its records' place
+            mesh_.run(m.wall, walls_[m.wall], p, materials, m.list ? &candidates_[m.slot] : nullptr, &slots_[m.slot],
+                      history_dt, from, to, &mesh_records_[lo / kBlock], range_contacts_[t], range_max_ratio_[t]);
+        }
+        range_mesh_seconds_[t] += std::chrono::duration<double>(RangeBalance::Clock::now() - mesh_start).count();
+      }
+      if (kick_in_runs) (*after_run)(lo, hi);
     }
     if (ranges > 1)
       balance_.record(static_cast<int>(t), std::chrono::duration<double>(RangeBalance::Clock::now() - start).count(),
@@ -268,17 +301,34 @@ bool WallForces::compute(Particles& p, const Bodies& b, const std::vector<Specie
   }
   using Clock = std::chrono::steady_clock;
   const auto mesh_start = Clock::now();
-  for (std::size_t w = 0; w < walls_.size(); ++w)
-    if (walls_[w].active && walls_[w].mesh)
-      mesh_.compute(w, walls_[w], p, materials, has_list(w) ? &candidates_[offset_[w]] : nullptr,
-                    &slots_[offset_[w]], history_dt, contacts, max_ratio);
+  if (meshes_in_runs)
+    for (std::size_t b = 0; b < blocks; ++b) MeshWallForces::add_records(walls_, mesh_records_[b]);
+  else
+    for (const Part& m : meshes_)
+      mesh_.run(m.wall, walls_[m.wall], p, materials, m.list ? &candidates_[m.slot] : nullptr, &slots_[m.slot],
+                history_dt, 0, m.count, nullptr, contacts, max_ratio);
+  // The mesh walls' share of the loop's wall time: the threads' mean time
+  // in their mesh runs (they ran side by side), and the records' sums.
+  double mesh_seconds = 0;
+  for (int t = 0; t < ranges; ++t) mesh_seconds += range_mesh_seconds_[t] / ranges;
   const auto shape_start = Clock::now();
   shapes_.compute(walls_, offset_, slots_, p, b, shapes, materials, history_dt, contacts, max_ratio);
-  stats.mesh_wall_seconds = std::chrono::duration<double>(shape_start - mesh_start).count();
+  stats.mesh_wall_seconds = mesh_seconds + std::chrono::duration<double>(shape_start - mesh_start).count();
   stats.shape_wall_seconds = std::chrono::duration<double>(Clock::now() - shape_start).count();
   stats.wall_contacts = contacts;
   stats.max_overlap_ratio = std::max(stats.max_overlap_ratio, max_ratio);
-  return fuse;
+  return kick_in_runs;
+}
+
+// The stretch of a part's candidates (or of all particles, without a list)
+// that lies in particles lo .. hi-1: its lists are ascending.
+std::pair<std::size_t, std::size_t> WallForces::run_of(const Part& part, std::size_t lo, std::size_t hi) {
+  if (!part.list) return {lo, hi};
+  const std::int32_t* end = part.list + part.count;
+  const auto from = static_cast<std::size_t>(std::lower_bound(part.list, end, static_cast<std::int32_t>(lo)) - part.list);
+  const auto to =
+      static_cast<std::size_t>(std::lower_bound(part.list + from, end, static_cast<std::int32_t>(hi)) - part.list);
+  return {from, to};
 }
 
 }  // namespace demix

@@ -4,7 +4,8 @@
 // candidate lists (which particles can reach which primitive before the next
 // rebuild), and the wall loop's threads: ranges of particles, chunks handed
 // out, wall totals summed per block. Mesh walls are a part of their own
-// (mesh_wall_forces.hpp) that this one owns and calls last.
+// (mesh_wall_forces.hpp) that this one owns and calls for each run after the
+// other walls.
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -49,7 +50,8 @@ class WallForces {
     return true;
   }
   // Candidate lists from the current positions (at every neighbour-list build).
-  void build_candidates(const Particles& p, double skin);
+  // The same lists for any thread count.
+  void build_candidates(const Particles& p, double skin, int threads = 1);
   // After a checkpoint load: the mesh walls' triangle lists of the saved
   // candidates, from the current positions.
   void restore_after_load(const Particles& p, double skin);
@@ -57,8 +59,8 @@ class WallForces {
   // Adds every wall contact's force and torque to the particles and sums the
   // walls' totals. With `after_run`, each run of particles is handed to it as
   // soon as its wall forces are complete (the integrator's second half-kick,
-  // while the run is in cache); returns whether it did so, which it cannot
-  // when a mesh wall adds forces after the loop.
+  // while the run is in cache); returns whether it did so (not on one thread
+  // with a mesh wall, whose forces then come after the loop).
   // Superquadrics (b, shapes) are handled by the shape part after the
   // sphere loop.
   bool compute(Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes, const MaterialTable& materials,
@@ -96,6 +98,10 @@ class WallForces {
   void primitive_run(Particles& p, const MaterialTable& materials, const Part& part, std::size_t from, std::size_t to,
                      double history_dt, BlockSum* sums, std::size_t& contacts, double& max_ratio);
   bool has_list(std::size_t w) const { return w < candidates_valid_.size() && candidates_valid_[w]; }
+  static std::pair<std::size_t, std::size_t> run_of(const Part& part, std::size_t lo, std::size_t hi);
+  // An empty list is a list (no candidate), not "every particle": its data()
+  // may be null, so it points at this instead.
+  static constexpr std::int32_t kNoCandidate = 0;
 
   std::vector<Wall> walls_;
   std::vector<MotionTable> tables_;  // the time tables Table motions refer to by index
@@ -119,6 +125,10 @@ class WallForces {
   RangeBalance balance_;          // and their fractions, by the threads' measured speeds
   ChunkQueue chunks_;             // the ranges' runs, taken by whichever thread is free
   std::vector<Part> parts_;
+  std::vector<std::vector<std::int32_t>> chunk_lists_;  // [chunk * primitives + primitive]: a list build's share
+  std::vector<Part> meshes_;  // the active mesh walls (primitive 0; slot: the first of theirs)
+  std::vector<std::vector<MeshWallRecord>> mesh_records_;  // [block at which a run starts]
+  std::vector<double> range_mesh_seconds_;                 // [range]: its time in mesh runs
   std::vector<BlockSum> block_sums_;  // [part * blocks + block]
   std::vector<std::size_t> range_contacts_;  // per range: contacts
   std::vector<double> range_max_ratio_;      // and the deepest overlap / radius
