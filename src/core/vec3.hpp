@@ -62,11 +62,12 @@ inline Vec3 normalized(const Vec3& a) {
   return n > 0 ? a / n : Vec3{};
 }
 
-// Rotate v about the unit axis k by angle (Rodrigues' formula).
-inline Vec3 rotate(const Vec3& v, const Vec3& k, double angle) {
-  const double c = std::cos(angle), s = std::sin(angle);
+// Rotate v about the unit axis k by the angle whose cosine and sine are c
+// and s (Rodrigues' formula).
+inline Vec3 rotate(const Vec3& v, const Vec3& k, double c, double s) {
   return v * c + cross(k, v) * s + k * (dot(k, v) * (1 - c));
 }
+inline Vec3 rotate(const Vec3& v, const Vec3& k, double angle) { return rotate(v, k, std::cos(angle), std::sin(angle)); }
 
 // Any unit vector perpendicular to the unit vector a.
 inline Vec3 any_perpendicular(const Vec3& a) {

@@ -305,7 +305,9 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
     }
     ++res.placed;
   }
-  sim.particles_changed();
+  // Nothing placed, nothing changed: the lists stay (a pour's batch of a
+  // step is often empty, and a rebuild at every such step was the pour's cost).
+  if (res.placed > 0) sim.particles_changed();
   return res;
 }
 

@@ -380,7 +380,7 @@ void StageRunner::run_stage_actions(const StageConfig& st) {
       w.motion = a.motion;
       if (w.motion.type != MotionType::Rotation && w.motion.type != MotionType::Table) w.motion.pivot = pivot;
       w.motion.start_time = sim_.time() + a.motion.start_time;  // a vibration's phase, 0 otherwise
-      w.pose = pose_at(w.motion, sim_.time(), sim_.motion_tables());
+      w.set_pose(pose_at(w.motion, sim_.time(), sim_.motion_tables()));
     }
     sim_.walls_changed();
   }

@@ -22,7 +22,7 @@ int WallForces::add(Wall w, std::size_t particles, double time) {
   offset_.push_back(slots_.size());
   for (std::size_t k = 0; k < w.slots(); ++k) slots_.emplace_back(particles);
   if (w.mesh) w.triangle_force.assign(w.mesh->mesh().size(), 0.0);
-  w.pose = pose_at(w.motion, time, tables_);
+  w.set_pose(pose_at(w.motion, time, tables_));
   walls_.push_back(std::move(w));
   return static_cast<int>(walls_.size()) - 1;
 }
@@ -40,7 +40,7 @@ void WallForces::reorder(const std::vector<std::int64_t>& order) {
 }
 
 void WallForces::refresh_poses(double time) {
-  for (Wall& w : walls_) w.pose = pose_at(w.motion, time, tables_);
+  for (Wall& w : walls_) w.set_pose(pose_at(w.motion, time, tables_));
 }
 
 // Candidate lists. Every active wall keeps, per primitive, the particles

@@ -46,7 +46,9 @@ void WallForces::load(BinaryReader& r) {
     r.get_vector(wall.primitives);
     r.get(wall.motion);
     r.get(wall.active);
-    r.get(wall.pose);
+    Pose pose;
+    r.get(pose);
+    wall.set_pose(pose);
     r.get(wall.force);
     r.get(wall.torque);
     if (r.get<std::uint8_t>()) {

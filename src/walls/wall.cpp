@@ -89,12 +89,21 @@ std::optional<WallContact> touch(const Primitive& p, const Vec3& x, double r) {
 Vec3 Wall::to_local(const Vec3& x) const {
   const Vec3 c = motion.pivot;
   Vec3 rel = x - pose.displacement - c;
-  if (pose.angle != 0) rel = rotate(rel, motion.axis, -pose.angle);
+  if (pose.angle != 0) {
+    // cos(-a) = cos(a), sin(-a) = -sin(a): exactly so in IEEE arithmetic and
+    // the C library, so this is rotate(rel, axis, -angle) to the bit.
+    double co, si;
+    angle_trig(co, si);
+    rel = rotate(rel, motion.axis, co, -si);
+  }
   return c + rel;
 }
 
 Vec3 Wall::dir_to_world(const Vec3& d) const {
-  return pose.angle != 0 ? rotate(d, motion.axis, pose.angle) : d;
+  if (pose.angle == 0) return d;
+  double co, si;
+  angle_trig(co, si);
+  return rotate(d, motion.axis, co, si);
 }
 
 Vec3 Wall::to_world(const Vec3& p) const {
@@ -115,7 +124,7 @@ void Wall::bake_pose() {
     mesh = std::make_shared<const MeshSurface>(std::move(moved));
   }
   motion.pivot = motion.pivot + pose.displacement;
-  pose = Pose{};
+  set_pose(Pose{});
 }
 
 Vec3 Wall::velocity_at(const Vec3& p) const {

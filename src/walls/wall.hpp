@@ -4,6 +4,7 @@
 // sphere (centre in the wall's own frame, radius), is it in contact, and with
 // what normal, overlap and contact point? Each primitive keeps its own contact
 // history per particle, so a sphere in a box corner has two contacts.
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -57,7 +58,16 @@ struct Wall {
   std::vector<double> triangle_force;
   Motion motion;
   bool active = true;
-  Pose pose;  // refreshed every step from motion
+  Pose pose;  // refreshed every step from motion (set_pose)
+  // The pose, and the cosine and sine of its angle: a rotating wall turns
+  // every point it maps by them, and two library calls per point were 8 % of
+  // the drum benchmark's run.
+  void set_pose(const Pose& p) {
+    pose = p;
+    trig_angle_ = p.angle;
+    cos_angle_ = std::cos(p.angle);
+    sin_angle_ = std::sin(p.angle);
+  }
 
   Vec3 force;   // total contact force on the wall this step
   Vec3 torque;  // about the wall's reference point (pivot + displacement)
@@ -71,6 +81,18 @@ struct Wall {
   // pivot moved with the displacement, pose reset), so a new motion starts
   // from where the wall is now.
   void bake_pose();
+  // cos and sin of pose.angle: those set_pose kept, or (the pose written
+  // directly) computed now.
+  void angle_trig(double& c, double& s) const {
+    if (pose.angle == trig_angle_) {
+      c = cos_angle_;
+      s = sin_angle_;
+    } else {
+      c = std::cos(pose.angle);
+      s = std::sin(pose.angle);
+    }
+  }
+  double trig_angle_ = 0, cos_angle_ = 1, sin_angle_ = 0;  // set_pose's
   // Contact-history slots this wall needs per particle.
   std::size_t slots() const { return primitives.size() + (mesh ? kMeshSlots : 0); }
   // Velocity of the wall material at world point p (plus conveyor speed).
