@@ -10,6 +10,7 @@
 #include "core/rng.hpp"
 #include "sim/simulation.hpp"
 #include "contact/contact_law.hpp"
+#include "sim/wall_batch.hpp"
 #include "sim/wall_contact.hpp"
 
 namespace demix {
@@ -121,6 +122,89 @@ TEST(WallBatch, SameBitsAsTheOneContactPath) {
       EXPECT_EQ(std::memcmp(sim.wall_history(w, 0).data(), hist[w].data(), p.size() * sizeof(ContactHistory)), 0)
           << "wall " << w;
   }
+}
+
+
+// A mesh wall's contacts each carry their own history (one of the particle's
+// slots, stage_own): two or three contacts per particle, each with a loaded
+// spring, give the bits of evaluate_contact one by one, and |F_n| for the
+// triangle loads.
+TEST(WallBatch, ContactsWithTheirOwnHistoriesGiveTheOneContactBits) {
+  MaterialTable m;
+  m.add_species({"a", 2500, 1e7, 0.25});
+  m.add_species({"b", 1500, 5e6, 0.3});
+  m.add_species({"steel", 7800, 2e8, 0.3});
+  PairInput epsd;
+  epsd.rolling = RollingLaw::Epsd;
+  epsd.rolling_friction = 0.1;
+  m.set_pair(0, 2, epsd);
+  m.finalize();
+  Particles p;
+  Rng rng(9);
+  for (int k = 0; k < 40; ++k) {
+    const std::size_t i = p.add(k, k % 2, 0.002 + 0.001 * rng.uniform(), 2500, {0.01 * k, 0, 0},
+                                {rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)});
+    p.omega[i] = {rng.uniform(-40, 40), rng.uniform(-40, 40), rng.uniform(-40, 40)};
+  }
+  struct Staged {
+    std::int32_t i;
+    Vec3 normal, cp, wall_velocity;
+    double overlap;
+  };
+  std::vector<Staged> staged;
+  std::vector<ContactHistory> mine, reference;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int c = 0; c < 2 + static_cast<int>(i % 2); ++c) {
+      const Vec3 n = normalized(Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.2, 1)});
+      staged.push_back({static_cast<std::int32_t>(i), n, p.x[i] - n * p.radius[i],
+                        {rng.uniform(-0.1, 0.1), 0, rng.uniform(-0.1, 0.1)}, 0.05 * p.radius[i] * rng.uniform()});
+      ContactHistory h;
+      h.tangential = Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)} * 1e-5;
+      h.rolling = Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)} * 1e-3;
+      mine.push_back(h);
+    }
+  reference = mine;
+  const Vec3 wall_omega{0, 0.5, 0};
+  const double dt = 1e-5;
+  WallBatch batch(p, m, 2, wall_omega, nullptr, dt);
+  std::size_t checked = 0;
+  auto check = [&](std::size_t first) {
+    batch.evaluate();
+    for (std::size_t b = 0; b < batch.size(); ++b) {
+      const Staged& s = staged[first + b];
+      WallBodies<double> bodies;
+      bodies.normal = s.normal;
+      bodies.wall_velocity = s.wall_velocity;
+      bodies.wall_omega = wall_omega;
+      bodies.overlap = s.overlap;
+      bodies.radius = p.radius[s.i];
+      bodies.mass = p.mass[s.i];
+      bodies.inertia = p.inertia[s.i];
+      bodies.v = p.v[s.i];
+      bodies.omega = p.omega[s.i];
+      const ContactResult r =
+          evaluate_contact(m.pair(p.species[s.i], 2), wall_body_geometry(bodies), reference[first + b], dt);
+      EXPECT_EQ(batch.force(b), r.force) << first + b;
+      EXPECT_EQ(batch.torque_i(b), r.torque_i) << first + b;
+      EXPECT_EQ(batch.torque_j(b), r.torque_j) << first + b;
+      EXPECT_EQ(batch.normal_force(b), std::fabs(r.normal_force)) << first + b;
+      EXPECT_EQ(std::memcmp(&mine[first + b], &reference[first + b], sizeof(ContactHistory)), 0) << first + b;
+      ++checked;
+    }
+    batch.clear();
+  };
+  std::size_t first = 0;
+  for (std::size_t k = 0; k < staged.size(); ++k) {
+    const Staged& s = staged[k];
+    batch.stage_own(s.i, &mine[k], s.normal, s.cp, s.wall_velocity, s.overlap);
+    if (batch.full()) {
+      check(first);
+      first = k + 1;
+    }
+  }
+  check(first);
+  EXPECT_EQ(checked, staged.size());
+  ASSERT_GT(staged.size(), WallBatch::kCapacity) << "more than one batch, the last one partly filled";
 }
 
 }  // namespace

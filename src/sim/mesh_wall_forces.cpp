@@ -6,6 +6,7 @@
 
 #include "contact/contact_law.hpp"
 #include "core/parallel.hpp"
+#include "sim/wall_batch.hpp"
 #include "sim/wall_contact.hpp"
 
 namespace demix {
@@ -72,15 +73,36 @@ void MeshWallForces::run(std::size_t w, Wall& wall, Particles& p, const Material
                          const std::vector<std::int32_t>* candidates, WallSlot* slots, double history_dt,
                          std::size_t from, std::size_t to, std::vector<MeshWallRecord>* records,
                          std::size_t& contacts_out, double& max_ratio_out) const {
-  // Counted here, not through the references: a store through them at every
-  // contact could alias the particles' arrays for the compiler.
-  std::size_t contacts = 0;
-  double max_ratio = 0;
   const MeshSurface& mesh = *wall.mesh;
   const bool use_list = candidates != nullptr;
   const WallPoseView view(wall);
   constexpr int K = Wall::kMeshSlots;
   MeshContact found[K];
+  // The contacts, each with its slot's history, are staged in order and their
+  // law evaluated on SIMD lanes (wall_batch.hpp, the same bits as one by
+  // one), then added in that order.
+  WallBatch batch(p, materials, wall.species, wall.pose.angular_velocity, nullptr, history_dt);
+  std::int32_t triangle[WallBatch::kCapacity];
+  std::size_t contacts = 0;
+  auto apply = [&] {
+    batch.evaluate();
+    for (std::size_t b = 0; b < batch.size(); ++b) {
+      const auto i = static_cast<std::size_t>(batch.i(b));
+      const Vec3 f = batch.force(b);
+      p.force[i] += f;
+      p.torque[i] += batch.torque_i(b);
+      const Vec3 torque = cross(batch.contact_point(b) - view.ref, -f) + batch.torque_j(b);
+      if (records) {
+        records->push_back({f, torque, batch.normal_force(b), triangle[b], static_cast<std::int32_t>(w)});
+      } else {
+        wall.force -= f;
+        wall.torque += torque;
+        wall.triangle_force[static_cast<std::size_t>(triangle[b])] += batch.normal_force(b);
+      }
+    }
+    contacts += batch.size();
+    batch.clear();
+  };
   for (std::size_t q = from; q < to; ++q) {
     const std::size_t i = use_list ? static_cast<std::size_t>((*candidates)[q]) : q;
     const double ri = p.radius[i];
@@ -119,26 +141,17 @@ void MeshWallForces::run(std::size_t w, Wall& wall, Particles& p, const Material
       if (!slots[s].touching[i]) slots[s].hist[i] = ContactHistory{};
       slots[s].touching[i] = 1;
       slots[s].normal[i] = found[c].normal;
-      Vec3 cp;
-      const ContactGeometry g = wall_geometry(view, p, i, found[c].normal, found[c].point, found[c].overlap, cp);
-      const ContactResult r =
-          evaluate_contact(materials.pair(p.species[i], wall.species), g, slots[s].hist[i], history_dt);
-      p.force[i] += r.force;
-      p.torque[i] += r.torque_i;
-      const Vec3 torque = cross(cp - view.ref, -r.force) + r.torque_j;
-      if (records) {
-        records->push_back({r.force, torque, std::fabs(r.normal_force), found[c].triangle, static_cast<std::int32_t>(w)});
-      } else {
-        wall.force -= r.force;
-        wall.torque += torque;
-        wall.triangle_force[static_cast<std::size_t>(found[c].triangle)] += std::fabs(r.normal_force);
-      }
-      ++contacts;
-      max_ratio = std::max(max_ratio, g.overlap / ri);
+      Vec3 world_normal, cp, wall_velocity;
+      wall_side(view, found[c].normal, found[c].point, world_normal, cp, wall_velocity);
+      triangle[batch.size()] = found[c].triangle;
+      batch.stage_own(static_cast<std::int32_t>(i), &slots[s].hist[i], world_normal, cp, wall_velocity,
+                      found[c].overlap);
+      if (batch.full()) apply();
     }
   }
+  apply();
   contacts_out += contacts;
-  max_ratio_out = std::max(max_ratio_out, max_ratio);
+  max_ratio_out = std::max(max_ratio_out, batch.max_overlap_ratio());
 }
 
 void MeshWallForces::add_records(std::vector<Wall>& walls, const std::vector<MeshWallRecord>& records) {

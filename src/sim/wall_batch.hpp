@@ -24,7 +24,8 @@ class WallBatch {
  public:
   static constexpr std::size_t kCapacity = 64;
 
-  // `history` is the primitive's, indexed by particle.
+  // `history` is the primitive's, indexed by particle; null for contacts
+  // staged each with its own history (a mesh wall's slots, stage_own).
   WallBatch(const Particles& p, const MaterialTable& materials, int wall_species, Vec3 wall_omega,
             ContactHistory* history, double history_dt)
       : p_(p), materials_(materials), wall_species_(wall_species), wall_omega_(wall_omega), hist_(history),
@@ -52,6 +53,12 @@ class WallBatch {
     count_ += touches;
   }
 
+  // A contact with its own history (the batch made without one).
+  void stage_own(std::int32_t i, ContactHistory* history, Vec3 normal, Vec3 cp, Vec3 wall_velocity, double overlap) {
+    own_[count_] = history;
+    stage_if(true, i, normal, cp, wall_velocity, overlap);
+  }
+
   // Evaluates every staged contact, writes its new history, and leaves its
   // force and torques below.
   void evaluate() {
@@ -63,6 +70,7 @@ class WallBatch {
       nx_[c] = nx_[last], ny_[c] = ny_[last], nz_[c] = nz_[last];
       vx_[c] = vx_[last], vy_[c] = vy_[last], vz_[c] = vz_[last];
       overlap_[c] = overlap_[last];
+      own_[c] = own_[last];
     }
     for (std::size_t g = 0; g < groups; ++g) evaluate_group(g * kLanes);
   }
@@ -72,6 +80,8 @@ class WallBatch {
   Vec3 force(std::size_t c) const { return out_.force(c); }
   Vec3 torque_i(std::size_t c) const { return out_.torque_i(c); }
   Vec3 torque_j(std::size_t c) const { return out_.torque_j(c); }
+  // |F_n| of contact c (a mesh triangle's load).
+  double normal_force(std::size_t c) const { return normal_force_[c]; }
   // The largest overlap / radius over every contact evaluated so far.
   double max_overlap_ratio() const { return out_.max_overlap_ratio(); }
 
@@ -106,16 +116,18 @@ class WallBatch {
     const ContactGeometryT<Lanes> g = wall_body_geometry(b);
 
     ContactHistoryT<Lanes> h;
-    h.tangential = gather_lanes([&](std::size_t l) { return &hist_[i_[c + l]].tangential; });
+    h.tangential = gather_lanes([&](std::size_t l) { return &history(c + l).tangential; });
     const bool rolling = any_lane(law.rolling_epsd);  // only model C keeps a rolling history
-    if (rolling) h.rolling = gather_lanes([&](std::size_t l) { return &hist_[i_[c + l]].rolling; });
+    if (rolling) h.rolling = gather_lanes([&](std::size_t l) { return &history(c + l).rolling; });
     const ContactResultT<Lanes> r = evaluate_contact(law, g, h, dt_);
 
     const std::size_t valid = std::min(kLanes, count_ - c);  // padded lanes write nothing
-    scatter_lanes(h.tangential, [&](std::size_t l) { return &hist_[i_[c + l]].tangential; }, valid);
-    if (rolling) scatter_lanes(h.rolling, [&](std::size_t l) { return &hist_[i_[c + l]].rolling; }, valid);
+    scatter_lanes(h.tangential, [&](std::size_t l) { return &history(c + l).tangential; }, valid);
+    if (rolling) scatter_lanes(h.rolling, [&](std::size_t l) { return &history(c + l).rolling; }, valid);
     out_.store(c, r, g.overlap, b.radius);
+    if (!hist_) lane_abs(r.normal_force).copy_to(normal_force_ + c, stdx::element_aligned);
   }
+  ContactHistory& history(std::size_t c) const { return hist_ ? hist_[i_[c]] : *own_[c]; }
 
   const Particles& p_;
   const MaterialTable& materials_;
@@ -130,6 +142,8 @@ class WallBatch {
   std::int32_t i_[kRoom];
   Vec3 cp_[kRoom];
   double nx_[kRoom], ny_[kRoom], nz_[kRoom], vx_[kRoom], vy_[kRoom], vz_[kRoom], overlap_[kRoom];
+  ContactHistory* own_[kRoom];  // each contact's history, without a primitive's
+  double normal_force_[kRoom];  // |F_n|, for contacts with their own history
   LaneResults<kRoom> out_;
 };
 
