@@ -106,8 +106,9 @@ def dense_demix(demix, bench, work, settle, steps, threads):
     src = src.replace("steps = 40000", f"steps = {settle}").replace("steps = 10000", f"steps = {steps}")
     scen = os.path.join(d, "dense_bed.toml")
     open(scen, "w").write(src)
-    _, rss = run_timed([demix, "run", scen, "--out", os.path.join(d, "out"), "--quiet", "--threads", str(threads)],
-                       d, os.path.join(d, "log.txt"))
+    # --overwrite: a round, or a sitting, after another in the same folder.
+    _, rss = run_timed([demix, "run", scen, "--out", os.path.join(d, "out"), "--quiet", "--overwrite", "--threads",
+                        str(threads)], d, os.path.join(d, "log.txt"))
     summary = json.load(open(os.path.join(d, "out", "summary.json")))
     rates = {s["name"]: s["particle_steps_per_second"] for s in summary["stages"]}
     zr, ke = [], 0.0
@@ -254,7 +255,7 @@ def prepare_device(dev, demix, work, steps):
             print(f"{dev.name}: making the initial state with {os.path.relpath(dev.fill, ROOT)} (2 threads) ...",
                   flush=True)
             t0 = time.time()
-            run_timed([demix, "run", dev.fill, "--out", fill_out, "--quiet", "--threads", "2"], d,
+            run_timed([demix, "run", dev.fill, "--out", fill_out, "--quiet", "--overwrite", "--threads", "2"], d,
                       os.path.join(d, "fill_log.txt"))
             shutil.copyfile(os.path.join(fill_out, "final_state.csv"), state + ".tmp")
             os.replace(state + ".tmp", state)
@@ -294,8 +295,8 @@ def run_device_demix(dev, prep, demix, threads, variant="bench"):
     os.makedirs(d, exist_ok=True)
     out = os.path.join(d, "out")
     cpu = []
-    _, rss = run_timed([demix, "run", prep["scenarios"][variant], "--out", out, "--quiet", "--threads", str(threads)],
-                       d, os.path.join(d, "log.txt"), cpu)
+    _, rss = run_timed([demix, "run", prep["scenarios"][variant], "--out", out, "--quiet", "--overwrite", "--threads",
+                        str(threads)], d, os.path.join(d, "log.txt"), cpu)
     summary = json.load(open(os.path.join(out, "summary.json")))
     stage = summary["stages"][-1]
     psteps = stage["particle_steps_per_second"] * stage["wall_seconds"]

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+#include <cstring>
 #include <numbers>
 
 #include "core/error.hpp"
@@ -169,6 +171,66 @@ TEST(Insertion, PouringByMassKeepsTheRemainder) {
   }
   // Five batches of 0.02 kg: what was placed plus what is still due is 0.1 kg.
   EXPECT_NEAR(placed + due[0] + due[1] - 0.02, 0.1, 1e-9);
+}
+
+// A pour: a small batch every step into a box, as the pour benchmark. The
+// batches join the lists without rebuilds (Simulation::particles_appended),
+// and the lists must still see every contact (each touching pair listed,
+// each wall contact a candidate's: the contact counts equal those of the same
+// state with its lists rebuilt), for one and two threads alike, bit for bit.
+TEST(Insertion, PouredBatchesJoinTheListsAndEveryContactIsSeen) {
+  auto pour = [](int threads) {
+    Simulation sim = two_species_sim();
+    sim.set_time_step(1e-5);
+    sim.set_gravity({0, 0, -9.81});
+    sim.set_threads(threads);
+    Wall box;
+    box.name = "box";
+    box.species = 0;
+    box.primitives = make_box({0, 0, 0}, {0.06, 0.06, 0.2}, {"+z"});
+    sim.add_wall(box);
+    InsertSpec spec = binary_spec(InsertSpec::Target::Mass, 0);
+    spec.region.lo = {0.005, 0.005, 0.03};
+    spec.region.hi = {0.055, 0.055, 0.05};
+    spec.velocity = {0, 0, -1.0};
+    std::vector<double> due = {0.0, 0.0};
+    Rng rng(4);
+    sim.compute_forces();
+    for (int k = 0; k < 6000; ++k) {
+      due[0] += 2e-5;
+      due[1] += 2e-5;
+      place_particles(sim, spec, plan_by_mass(spec, sim.materials(), due, rng), rng, false);
+      sim.step();
+    }
+    return sim;
+  };
+  Simulation one = pour(1), two = pour(2);
+  const Particles& p = one.particles();
+  ASSERT_GT(p.size(), 300u);
+  EXPECT_GT(one.neighbors().appends(), 100u) << "batches joined the lists";
+  EXPECT_LT(one.neighbors().builds(), 3000u) << "fewer rebuilds than batches";
+  ASSERT_GT(one.stats().particle_contacts, 50u) << "the poured spheres should touch";
+  ASSERT_GT(one.stats().wall_contacts, 20u) << "and lie on the floor";
+  ASSERT_EQ(p.size(), two.particles().size());
+  EXPECT_EQ(std::memcmp(p.x.data(), two.particles().x.data(), p.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(std::memcmp(p.v.data(), two.particles().v.data(), p.size() * sizeof(Vec3)), 0);
+  // Every touching pair is in the list.
+  std::set<std::pair<int, int>> listed;
+  const NeighborList& nl = one.neighbors();
+  for (std::size_t i = 0; i + 1 < nl.row_start().size(); ++i)
+    for (std::int32_t k = nl.row_start()[i]; k < nl.row_start()[i + 1]; ++k) listed.emplace(int(i), nl.col()[k]);
+  std::size_t touching = 0;
+  for (const auto& [i, j] : brute_force_pairs(p, 0.0)) {
+    EXPECT_TRUE(listed.count({i, j})) << "pair " << i << "," << j << " touches but is not listed";
+    ++touching;
+  }
+  EXPECT_EQ(one.stats().particle_contacts, touching);
+  // The same contacts with the lists rebuilt from the current state.
+  const std::size_t walls_seen = one.stats().wall_contacts;
+  one.particles_changed();
+  one.compute_forces();
+  EXPECT_EQ(one.stats().particle_contacts, touching);
+  EXPECT_EQ(one.stats().wall_contacts, walls_seen);
 }
 
 }  // namespace

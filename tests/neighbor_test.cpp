@@ -221,6 +221,113 @@ TEST(NeighborList, HistoryOfSurvivingPairsIsCarriedAcrossRebuilds) {
     }
 }
 
+// Particles appended to the store (an insertion) join the list without a
+// rebuild (NeighborList::append): with the old particles where they were at
+// the build, the list must be the brute-force list of all of them, in
+// well-formed rows, every old pair keeping its history and its touching flag,
+// and the new pairs starting fresh. The new particles are put among the old
+// ones, so that rows all through the list gain pairs and move, and near each
+// other.
+TEST(NeighborList, AppendedParticlesJoinTheListAsABuildWouldHaveThem) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(0, 1);
+  Particles p = random_particles(1200, {1.0, 1.0, 3.5}, 0, 0, 0.3, rng);
+  const double skin = 0.5;
+  NeighborList nl(skin);
+  nl.build(p);
+  for (std::size_t i = 0; i + 1 < nl.row_start().size(); ++i)
+    for (std::int32_t k = nl.row_start()[i]; k < nl.row_start()[i + 1]; ++k) {
+      nl.set_history(k, tag(int(i), nl.col()[k]));
+      nl.touching()[k] = static_cast<std::uint8_t>((i + nl.col()[k]) % 2);
+    }
+  const PairSet before = list_pairs(nl);
+  Vec3 lo = p.x[0], hi = p.x[0];
+  for (const Vec3& x : p.x)
+    for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], x[d]), hi[d] = std::max(hi[d], x[d]);
+  for (int batch = 0; batch < 3; ++batch) {
+    const std::size_t first_new = p.size();
+    for (int k = 0; k < 25; ++k) {
+      const Vec3 at = batch < 2 ? Vec3{lo.x + (hi.x - lo.x) * u(rng), lo.y + (hi.y - lo.y) * u(rng),
+                                       lo.z + (hi.z - lo.z) * u(rng)}
+                                : p.x[first_new - 1] + Vec3{0.3 * k, 0, 0};  // a row of touching newcomers
+      p.add(static_cast<std::int64_t>(p.size()) + 1, 0, k % 3 == 0 ? 3.5 : 1.0, 1000, at);
+    }
+    ASSERT_FALSE(nl.covers(p));
+    ASSERT_TRUE(nl.append(p, first_new)) << "batch " << batch;
+    ASSERT_TRUE(nl.covers(p));
+    expect_well_formed(nl, p.size());
+    EXPECT_EQ(list_pairs(nl), brute(p, skin)) << "batch " << batch;
+  }
+  std::size_t kept = 0, fresh = 0;
+  for (std::size_t i = 0; i + 1 < nl.row_start().size(); ++i)
+    for (std::int32_t k = nl.row_start()[i]; k < nl.row_start()[i + 1]; ++k) {
+      const int j = nl.col()[k];
+      const ContactHistory h = nl.history(k);
+      if (before.count({int(i), j})) {
+        const ContactHistory t = tag(int(i), j);
+        EXPECT_TRUE(h.tangential == t.tangential && h.rolling == t.rolling) << i << "," << j;
+        EXPECT_EQ(nl.touching()[k], static_cast<std::uint8_t>((i + j) % 2)) << i << "," << j;
+        ++kept;
+      } else {
+        EXPECT_TRUE(h.tangential == Vec3{} && h.rolling == Vec3{}) << "new pair " << i << "," << j;
+        EXPECT_EQ(nl.touching()[k], 0) << "new pair " << i << "," << j;
+        ++fresh;
+      }
+    }
+  EXPECT_EQ(kept, before.size());
+  EXPECT_GT(fresh, 60u);
+  EXPECT_EQ(nl.appends(), 3u);
+  // Moved old particles make the rule the judge, not append: it refuses a
+  // list that no longer covers the store up to first_new, and an invalid one.
+  const std::size_t n = p.size();
+  p.add(static_cast<std::int64_t>(n) + 1, 0, 1.0, 1000, lo);
+  p.add(static_cast<std::int64_t>(n) + 2, 0, 1.0, 1000, hi);
+  EXPECT_FALSE(nl.append(p, n + 1)) << "particle n is not covered";
+  nl.invalidate();
+  EXPECT_FALSE(nl.append(p, n));
+}
+
+// Particles removed from the store (leaving the domain) leave the list
+// without a rebuild (NeighborList::compact): with nothing moved, the list is
+// the brute-force list of the particles kept, well formed, and each kept pair
+// keeps its history and touching flag under its new numbers.
+TEST(NeighborList, CompactionInPlaceKeepsTheListOfTheParticlesLeft) {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(0, 1);
+  Particles p = random_particles(1500, {1.0, 1.0, 3.5}, 0, 0, 0.3, rng);
+  const double skin = 0.5;
+  NeighborList nl(skin);
+  nl.build(p);
+  for (std::size_t i = 0; i + 1 < nl.row_start().size(); ++i)
+    for (std::int32_t k = nl.row_start()[i]; k < nl.row_start()[i + 1]; ++k) {
+      nl.set_history(k, tag(static_cast<int>(p.id[i]), static_cast<int>(p.id[nl.col()[k]])));
+      nl.touching()[k] = static_cast<std::uint8_t>((p.id[i] + p.id[nl.col()[k]]) % 2);
+    }
+  const std::size_t pairs_before = nl.pair_count();
+  std::vector<char> keep(p.size(), 1);
+  for (std::size_t i = 0; i < p.size(); ++i) keep[i] = u(rng) > 0.1;
+  keep[0] = 0;
+  keep[p.size() - 1] = 0;  // the first and the last go too
+  const auto map = p.compact(keep);
+  ASSERT_TRUE(nl.compact(map, p));
+  ASSERT_TRUE(nl.covers(p));
+  expect_well_formed(nl, p.size());
+  EXPECT_EQ(list_pairs(nl), brute(p, skin));
+  EXPECT_LT(nl.pair_count(), pairs_before);
+  for (std::size_t i = 0; i + 1 < nl.row_start().size(); ++i)
+    for (std::int32_t k = nl.row_start()[i]; k < nl.row_start()[i + 1]; ++k) {
+      const auto a = p.id[i], b = p.id[nl.col()[k]];
+      const ContactHistory t = tag(static_cast<int>(a), static_cast<int>(b)), h = nl.history(k);
+      EXPECT_TRUE(h.tangential == t.tangential && h.rolling == t.rolling) << a << "," << b;
+      EXPECT_EQ(nl.touching()[k], static_cast<std::uint8_t>((a + b) % 2)) << a << "," << b;
+    }
+  // Not for a list that did not cover the store.
+  nl.invalidate();
+  std::vector<char> all(p.size(), 1);
+  all[3] = 0;
+  EXPECT_FALSE(nl.compact(p.compact(all), p));
+}
+
 TEST(NeighborList, RemapAfterCompactionKeepsHistoriesOfSurvivingPairs) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0, 1);

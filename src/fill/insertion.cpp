@@ -139,6 +139,8 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
   res.requested = plan.size();
   if (plan.empty()) return res;
   const Particles& p = sim.particles();
+  const std::size_t first_new = p.size();
+  bool any_body = false;
 
   // Spatial hash over the region, holding nearby existing particles and new ones.
   Vec3 lo, hi;
@@ -295,6 +297,7 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
     }
     const int sp = spec.components[q.component].species;
     if (clump) {
+      any_body = true;
       sim.add_grain(sp, q.diameter, x, orientation, spec.velocity);
       res.mass += sim.bodies().mass.back();
       for (std::size_t m = 0; m < spheres.size(); ++m) add(at[m], spheres[m].radius);
@@ -305,9 +308,13 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
     }
     ++res.placed;
   }
-  // Nothing placed, nothing changed: the lists stay (a pour's batch of a
-  // step is often empty, and a rebuild at every such step was the pour's cost).
-  if (res.placed > 0) sim.particles_changed();
+  // Nothing placed, nothing changed: the lists stay. Spheres join them.
+  if (res.placed > 0) {
+    if (any_body)
+      sim.particles_changed();
+    else
+      sim.particles_appended(first_new);
+  }
   return res;
 }
 

@@ -320,6 +320,120 @@ void NeighborList::build(const Particles& p, int threads) {
   fill_first();
 }
 
+// The pairs of particles first_new .. n-1, appended at the end of the store
+// since the build, found against the positions the list holds (the old
+// particles' at the build, the new ones' now) and merged into the rows in
+// place: a new pair (i, j) has j >= first_new > every column already in row
+// i, so it goes at the end of row i, and only the rows from the first one that
+// gains a pair move. Each new particle is tested against every particle
+// before it: fine for the few of a pour's batch, a rebuild beyond.
+bool NeighborList::append(const Particles& p, std::size_t first_new) {
+  const std::size_t n = p.size();
+  if (!valid_ || has_pending_ || x_at_build_.size() != first_new || first_new == 0 || n <= first_new) return false;
+  if (double(n - first_new) * double(n) > kAppendLimit) return false;
+  for (std::size_t j = first_new; j < n; ++j)
+    if (p.body[j] >= 0 || p.shaped[j]) return false;  // bodies' and shapes' pairs need the build's rules
+  // A pair with a superquadric belongs to the shape path's list.
+  if (std::any_of(p.shaped.begin(), p.shaped.begin() + static_cast<std::ptrdiff_t>(first_new),
+                  [](std::uint8_t s) { return s != 0; }))
+    return false;
+  x_at_build_.insert(x_at_build_.end(), p.x.begin() + static_cast<std::ptrdiff_t>(first_new), p.x.end());
+  // The new pairs, by row and then column (j ascending for each i).
+  std::vector<std::uint64_t> added;
+  for (std::size_t j = first_new; j < n; ++j)
+    for (std::size_t i = 0; i < j; ++i) {
+      const double cut = p.radius[i] + p.radius[j] + skin_;
+      if (norm2(x_at_build_[i] - x_at_build_[j]) < cut * cut)
+        added.push_back(pair_key(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)));
+    }
+  std::sort(added.begin(), added.end());
+  ++appends_;
+  const std::size_t old_rows = first_new, old_pairs = col_.size();
+  row_start_.resize(n + 1, row_start_.back());
+  if (added.empty()) return true;
+  const std::size_t first_row = static_cast<std::size_t>(added.front() >> 32);
+  const std::size_t total = old_pairs + added.size();
+  if (total > tangential_.capacity()) {  // as build: room for a quarter more
+    const std::size_t room = total + total / 4;
+    col_.reserve(room);
+    tangential_.reserve(room);
+    rolling_.reserve(room);
+    touching_.reserve(room);
+    first_.reserve(room);
+  }
+  col_.resize(total);
+  tangential_.resize(total);
+  rolling_.resize(total);
+  touching_.resize(total);
+  first_.resize(total);
+  // From the last row down to first_row: its old pairs move up by the pairs
+  // added to the rows before and at it, then its new pairs follow them.
+  std::size_t next = added.size();  // added[next - 1] is the last pair not yet placed
+  std::size_t end = total;          // one past where row i ends now
+  for (std::size_t i = n; i-- > first_row;) {
+    std::size_t gained = 0;
+    while (next > gained && (added[next - 1 - gained] >> 32) == i) ++gained;
+    const std::size_t old_begin = i < old_rows ? static_cast<std::size_t>(row_start_[i]) : old_pairs;
+    const std::size_t old_end = i < old_rows ? static_cast<std::size_t>(row_start_[i + 1]) : old_pairs;
+    const std::size_t begin = end - gained - (old_end - old_begin);
+    if (begin != old_begin) {
+      std::move_backward(col_.begin() + old_begin, col_.begin() + old_end, col_.begin() + (end - gained));
+      std::move_backward(tangential_.begin() + old_begin, tangential_.begin() + old_end,
+                         tangential_.begin() + (end - gained));
+      std::move_backward(rolling_.begin() + old_begin, rolling_.begin() + old_end, rolling_.begin() + (end - gained));
+      std::move_backward(touching_.begin() + old_begin, touching_.begin() + old_end, touching_.begin() + (end - gained));
+    }
+    for (std::size_t g = 0; g < gained; ++g) {
+      const std::size_t k = end - gained + g;
+      col_[k] = static_cast<std::int32_t>(added[next - gained + g] & 0xffffffffu);
+      tangential_[k] = Vec3{};
+      rolling_[k] = Vec3{};
+      touching_[k] = 0;
+    }
+    std::fill(first_.begin() + begin, first_.begin() + end, static_cast<std::int32_t>(i));
+    next -= gained;
+    row_start_[i + 1] = static_cast<std::int32_t>(end);
+    end = begin;
+  }
+  return true;
+}
+
+// Removed particles leave the rows: the kept pairs keep their order (the map
+// keeps the order of the slots, so rows stay sorted and i < j stays), their
+// histories and touching flags; the kept particles' places at the build
+// stay theirs. The list stays valid: removing particles cannot bring a pair
+// into reach.
+bool NeighborList::compact(const std::vector<std::int64_t>& old_to_new, const Particles& p) {
+  if (!valid_ || has_pending_ || x_at_build_.size() != old_to_new.size() || !shape_pairs_.empty()) return false;
+  if (std::any_of(p.shaped.begin(), p.shaped.end(), [](std::uint8_t s) { return s != 0; })) return false;
+  std::size_t out = 0, rows = 0;
+  for (std::size_t i = 0; i < old_to_new.size(); ++i) {
+    const std::int32_t begin = row_start_[i], end = row_start_[i + 1];
+    if (old_to_new[i] < 0) continue;
+    row_start_[rows] = static_cast<std::int32_t>(out);
+    for (std::int32_t k = begin; k < end; ++k) {
+      const std::int64_t j = old_to_new[static_cast<std::size_t>(col_[k])];
+      if (j < 0) continue;
+      col_[out] = static_cast<std::int32_t>(j);
+      tangential_[out] = tangential_[k];
+      rolling_[out] = rolling_[k];
+      touching_[out] = touching_[k];
+      ++out;
+    }
+    x_at_build_[rows] = x_at_build_[i];
+    ++rows;
+  }
+  row_start_[rows] = static_cast<std::int32_t>(out);
+  row_start_.resize(rows + 1);
+  col_.resize(out);
+  tangential_.resize(out);
+  rolling_.resize(out);
+  touching_.resize(out);
+  x_at_build_.resize(rows);
+  fill_first();
+  return true;
+}
+
 void NeighborList::fill_first() {
   if (col_.size() > first_.capacity()) first_.reserve(col_.size() + col_.size() / 4);  // as the history arrays
   first_.resize(col_.size());

@@ -49,7 +49,21 @@ class NeighborList {
   // Particles were compacted (removed); old_to_new maps slots (-1 = removed).
   // Keeps histories and forces a rebuild.
   void remap(const std::vector<std::int64_t>& old_to_new);
+  // The same without a rebuild: the removed particles' pairs leave the list,
+  // which stays valid for the others. Returns false, and changes nothing,
+  // when it cannot (the list did not cover the store, or a particle is not a
+  // sphere): then remap. p: the store after the compaction.
+  bool compact(const std::vector<std::int64_t>& old_to_new, const Particles& p);
   void invalidate() { valid_ = false; }
+  // Particles first_new .. size-1 were appended to the store since the list
+  // was built or last appended to (an insertion): their pairs join the list,
+  // with the rows' order and every pair's history kept, and their places now
+  // count as their places at the build. Returns false, and changes nothing,
+  // when it cannot (the list is not valid for the old particles, a new
+  // particle belongs to a rigid body or is not a sphere, or the batch is large
+  // enough that a rebuild costs less): then the caller rebuilds.
+  bool append(const Particles& p, std::size_t first_new);
+  std::uint64_t appends() const { return appends_; }
   bool valid() const { return valid_; }
 
   std::size_t rows() const { return row_start_.empty() ? 0 : row_start_.size() - 1; }
@@ -105,6 +119,10 @@ class NeighborList {
   std::vector<std::uint64_t> shape_pairs_;
   bool has_pending_ = false;
   std::uint64_t builds_ = 0;
+  std::uint64_t appends_ = 0;  // not in checkpoints: a count for the curious
+  // append's brute-force test: new particles times all particles, beyond which
+  // a rebuild is cheaper.
+  static constexpr double kAppendLimit = 1e6;
 };
 
 // All pairs (i < j) with |x_i - x_j| < r_i + r_j + skin, by brute force: the

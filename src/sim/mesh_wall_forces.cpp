@@ -64,6 +64,38 @@ void MeshWallForces::collect(std::size_t w, const Wall& wall, const Particles& p
   }
 }
 
+void MeshWallForces::append(std::size_t w, const Wall& wall, const Particles& p, double margin, std::size_t first_new,
+                            std::vector<std::int32_t>& list) {
+  auto& start = tri_start_[w];
+  auto& tris = tris_[w];
+  for (std::size_t i = first_new; i < p.size(); ++i)
+    if (wall.mesh->near_triangles(wall.to_local(p.x[i]), p.radius[i] + margin, tris) > 0) {
+      list.push_back(static_cast<std::int32_t>(i));
+      start.push_back(static_cast<std::int32_t>(tris.size()));
+    }
+}
+
+void MeshWallForces::compact(std::size_t w, const std::vector<std::int64_t>& old_to_new,
+                             std::vector<std::int32_t>& list) {
+  auto& start = tri_start_[w];
+  auto& tris = tris_[w];
+  std::size_t kept = 0, out = 0;
+  for (std::size_t q = 0; q < list.size(); ++q) {
+    const std::int64_t i = old_to_new[static_cast<std::size_t>(list[q])];
+    if (i < 0) continue;
+    const auto from = static_cast<std::size_t>(start[q]), to = static_cast<std::size_t>(start[q + 1]);
+    std::copy(tris.begin() + static_cast<std::ptrdiff_t>(from), tris.begin() + static_cast<std::ptrdiff_t>(to),
+              tris.begin() + static_cast<std::ptrdiff_t>(out));
+    start[kept] = static_cast<std::int32_t>(out);
+    out += to - from;
+    list[kept++] = static_cast<std::int32_t>(i);
+  }
+  start[kept] = static_cast<std::int32_t>(out);
+  start.resize(kept + 1);
+  tris.resize(out);
+  list.resize(kept);
+}
+
 // Each particle's resolved contacts (mesh_surface.hpp) are matched to its
 // contact slots by normal, so that a contact sliding from one triangle to the
 // next keeps its tangential history. What a contact adds to the wall's sums

@@ -35,6 +35,13 @@ class MeshWallForces {
   // a superset of the build's). The same lists for any thread count.
   void collect(std::size_t w, const Wall& wall, const Particles& p, double margin, bool make_list,
                std::vector<std::int32_t>& list, int threads = 1);
+  // Particles first_new .. size-1, appended to the store, join wall w's
+  // list (made with margin) with their triangles.
+  void append(std::size_t w, const Wall& wall, const Particles& p, double margin, std::size_t first_new,
+              std::vector<std::int32_t>& list);
+  // Removed particles leave wall w's list and their triangles (the map keeps
+  // the order, so the list stays ascending).
+  void compact(std::size_t w, const std::vector<std::int64_t>& old_to_new, std::vector<std::int32_t>& list);
   // Wall w's contacts with candidates from .. to-1 of its list (or particles
   // from .. to-1, without a list) through its kMeshSlots history slots: their
   // forces and torques, and what they add to the wall in `records` (null:

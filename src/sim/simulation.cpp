@@ -21,7 +21,8 @@ std::size_t Simulation::add_particle(int species, double radius, Vec3 x, Vec3 v,
   next_id_ = std::max(next_id_, id + 1);
   const std::size_t slot = particles_.add(id, species, radius, rho, x, v);
   walls_.add_particle();
-  nlist_.invalidate();
+  // The list no longer covers the store (NeighborList::covers), so the next
+  // step rebuilds it, unless particles_appended adds the new ones to it.
   integrator_.particles_changed();
   body_integrator_.particles_changed();
   return slot;
@@ -101,17 +102,36 @@ void Simulation::add_grain(int species, double d, Vec3 x, Quaternion q, Vec3 v, 
   particles_.omega[i] = omega;
 }
 
+// A pour's batch joins the lists as they are when it can (NeighborList::
+// append): at every step with a batch the pour benchmark (bench/pour) rebuilt
+// the lists, and the rebuilds were three quarters of its run.
+void Simulation::particles_appended(std::size_t first_new) {
+  integrator_.particles_changed();
+  body_integrator_.particles_changed();
+  if (walls_.can_append() && nlist_.append(particles_, first_new)) {
+    walls_.append_candidates(particles_, first_new, nlist_.skin());
+    return;
+  }
+  nlist_.invalidate();
+}
+
 void Simulation::particles_changed() {
   nlist_.invalidate();
   integrator_.particles_changed();
   body_integrator_.particles_changed();
 }
 
+// Particles that left the domain leave the lists as they are when they can
+// (NeighborList::compact): in a discharging silo one leaves every few steps,
+// and a rebuild each time was the silo benchmark's (bench/silo) cost.
 void Simulation::particles_compacted(const std::vector<std::int64_t>& map) {
   integrator_.particles_changed();
   body_integrator_.particles_changed();
   walls_.compact(map);
-  nlist_.remap(map);
+  if (nlist_.compact(map, particles_))
+    walls_.compact_candidates(map);
+  else
+    nlist_.remap(map);
   shape_pairs_.remap(map);
 }
 

@@ -155,6 +155,10 @@ class Simulation {
   // masses or bodies changed: the neighbour list is rebuilt before the next
   // force computation.
   void particles_changed();
+  // Called when spheres first_new .. size-1 were added (add_particle) and
+  // nothing else changed: they join the neighbour and wall lists when they
+  // can, else the lists are rebuilt before the next force computation.
+  void particles_appended(std::size_t first_new);
   // Called when walls were switched on or off or given a new motion.
   void walls_changed() { nlist_.invalidate(); }
 

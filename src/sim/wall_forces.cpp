@@ -35,6 +35,25 @@ void WallForces::compact(const std::vector<std::int64_t>& old_to_new) {
   for (WallSlot& s : slots_) s.compact(old_to_new);
 }
 
+void WallForces::compact_candidates(const std::vector<std::int64_t>& old_to_new) {
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    if (!has_list(w)) continue;
+    const std::size_t base = offset_[w];
+    if (walls_[w].mesh) {
+      mesh_.compact(w, old_to_new, candidates_[base]);
+      continue;
+    }
+    for (std::size_t k = 0; k < walls_[w].primitives.size(); ++k) {
+      auto& list = candidates_[base + k];
+      std::size_t kept = 0;
+      for (const std::int32_t i : list)
+        if (old_to_new[static_cast<std::size_t>(i)] >= 0)
+          list[kept++] = static_cast<std::int32_t>(old_to_new[static_cast<std::size_t>(i)]);
+      list.resize(kept);
+    }
+  }
+}
+
 void WallForces::reorder(const std::vector<std::int64_t>& order) {
   for (WallSlot& s : slots_) s.reorder(order);
 }
@@ -100,6 +119,35 @@ void WallForces::build_candidates(const Particles& p, double skin, int threads) 
   candidates_valid_.assign(walls_.size(), 0);
   for (std::size_t w = 0; w < walls_.size(); ++w) candidates_valid_[w] = walls_[w].active;
   shapes_.build(walls_, p, skin);
+}
+
+bool WallForces::can_append() const {
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const Wall& wall = walls_[w];
+    if (!wall.active) continue;
+    if (!has_list(w) || w >= candidate_pose_.size()) return false;
+    // A wall that moved since its lists were built: a particle tested now
+    // would be tested against another pose than the rule's.
+    if (!(wall.pose.displacement == candidate_pose_[w].displacement) || wall.pose.angle != candidate_pose_[w].angle)
+      return false;
+  }
+  return true;
+}
+
+void WallForces::append_candidates(const Particles& p, std::size_t first_new, double skin) {
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const Wall& wall = walls_[w];
+    if (!wall.active) continue;
+    const std::size_t base = offset_[w];
+    if (wall.mesh) {
+      mesh_.append(w, wall, p, skin, first_new, candidates_[base]);
+      continue;
+    }
+    for (std::size_t k = 0; k < wall.primitives.size(); ++k)
+      for (std::size_t i = first_new; i < p.size(); ++i)
+        if (touch(wall.primitives[k], wall.to_local(p.x[i]), p.radius[i] + skin))
+          candidates_[base + k].push_back(static_cast<std::int32_t>(i));
+  }
 }
 
 void WallForces::restore_after_load(const Particles& p, double skin) {

@@ -35,6 +35,9 @@ class WallForces {
   // Particles' lifecycle: the histories follow them.
   void add_particle();
   void compact(const std::vector<std::int64_t>& old_to_new);
+  // The candidate lists follow a compaction (when the neighbour list does,
+  // NeighborList::compact, instead of a rebuild).
+  void compact_candidates(const std::vector<std::int64_t>& old_to_new);
   void reorder(const std::vector<std::int64_t>& order);
 
   // Every wall's pose from its motion at `time`.
@@ -52,6 +55,11 @@ class WallForces {
   // Candidate lists from the current positions (at every neighbour-list build).
   // The same lists for any thread count.
   void build_candidates(const Particles& p, double skin, int threads = 1);
+  // Whether particles appended to the store can join the lists as they are
+  // (every active wall has its lists and has not moved since they were
+  // built), and their joining: in slot order, so every list stays ascending.
+  bool can_append() const;
+  void append_candidates(const Particles& p, std::size_t first_new, double skin);
   // After a checkpoint load: the mesh walls' triangle lists of the saved
   // candidates, from the current positions.
   void restore_after_load(const Particles& p, double skin);
