@@ -233,5 +233,42 @@ TEST(Insertion, PouredBatchesJoinTheListsAndEveryContactIsSeen) {
   EXPECT_EQ(one.stats().wall_contacts, walls_seen);
 }
 
+// A pour batch's spheres are placed clear of everything, so the force a
+// force computation gives them is their weight, which weigh_new_spheres
+// sets without one (the pour then skips a second force computation per
+// batch); the old spheres' forces are left as they were.
+TEST(Insertion, NewSpheresWeighWhatAForceComputationGivesThem) {
+  Simulation sim = two_species_sim();
+  sim.set_time_step(1e-5);
+  sim.set_gravity({0.3, 0, -9.81});
+  Wall box;
+  box.name = "box";
+  box.primitives = make_box({0, 0, 0}, {0.06, 0.06, 0.2}, {"+z"});
+  sim.add_wall(box);
+  InsertSpec spec = binary_spec(InsertSpec::Target::Count, 150);
+  spec.region.hi = {0.06, 0.06, 0.03};
+  Rng rng(12);
+  insert(sim, spec, rng);
+  sim.compute_forces();
+  for (int k = 0; k < 15000; ++k) sim.step();  // a layer on the floor, in contact
+  ASSERT_GT(sim.stats().wall_contacts, 100u);
+  ASSERT_GT(sim.stats().particle_contacts, 0u);
+  const std::size_t before = sim.particles().size();
+  const std::vector<Vec3> old_force(sim.particles().force.begin(), sim.particles().force.end());
+  spec.region.lo = {0, 0, 0.1};
+  spec.region.hi = {0.06, 0.06, 0.14};
+  spec.amount = 40;
+  place_particles(sim, spec, plan_particles(spec, sim.materials(), rng), rng, true);
+  ASSERT_EQ(sim.particles().size(), before + 40);
+  ASSERT_TRUE(sim.weigh_new_spheres(before));
+  const std::vector<Vec3> weighed(sim.particles().force.begin(), sim.particles().force.end());
+  for (std::size_t i = 0; i < before; ++i) EXPECT_EQ(weighed[i], old_force[i]) << i;
+  sim.compute_forces();
+  for (std::size_t i = before; i < sim.particles().size(); ++i) {
+    EXPECT_EQ(weighed[i], sim.particles().force[i]) << i;
+    EXPECT_EQ(sim.particles().torque[i], Vec3{}) << i;
+  }
+}
+
 }  // namespace
 }  // namespace demix

@@ -435,7 +435,9 @@ bool StageRunner::stage_loop(const StageConfig& st) {
       }
       if (sim_.particles().size() != before) {
         refresh_skin();
-        sim_.compute_forces();
+        // The next half-kick needs the newcomers' forces: their weights
+        // (Simulation::weigh_new_spheres), or all forces again for bodies.
+        if (!sim_.weigh_new_spheres(before)) sim_.compute_forces();
       }
     }
     const std::size_t lost_before = sim_.lost_particles();

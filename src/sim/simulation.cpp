@@ -115,6 +115,21 @@ void Simulation::particles_appended(std::size_t first_new) {
   nlist_.invalidate();
 }
 
+// A sphere just placed touches nothing (insertion places it clear of the
+// particles and the walls), so its force now is its weight, and the others'
+// forces are as the step left them: no second force computation per pour
+// batch (it was a third of the pour benchmark's pair time).
+bool Simulation::weigh_new_spheres(std::size_t first_new) {
+  Particles& p = particles_;
+  for (std::size_t i = first_new; i < p.size(); ++i)
+    if (p.body[i] >= 0 || p.shaped[i]) return false;
+  for (std::size_t i = first_new; i < p.size(); ++i) {
+    p.force[i] = gravity_ * p.mass[i];
+    p.torque[i] = Vec3{};
+  }
+  return true;
+}
+
 void Simulation::particles_changed() {
   nlist_.invalidate();
   integrator_.particles_changed();

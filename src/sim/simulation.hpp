@@ -159,6 +159,10 @@ class Simulation {
   // nothing else changed: they join the neighbour and wall lists when they
   // can, else the lists are rebuilt before the next force computation.
   void particles_appended(std::size_t first_new);
+  // Spheres first_new .. size-1, just inserted clear of everything, get
+  // their weight as their force (what a force computation would give them);
+  // false, changing nothing, if any is not a free sphere.
+  bool weigh_new_spheres(std::size_t first_new);
   // Called when walls were switched on or off or given a new motion.
   void walls_changed() { nlist_.invalidate(); }
 
