@@ -168,6 +168,25 @@ ContactHistory tag(int i, int j) {
   return {Vec3{double(i), double(j), 1.0}, Vec3{0.5, double(i + j), 0}};
 }
 
+// Every listed pair tagged by its particles' ids: a history naming them and a
+// touching flag from them, which follow the pair through renumberings.
+void tag_pairs_by_id(NeighborList& nl, const Particles& p) {
+  for (std::size_t i = 0; i + 1 < nl.row_start().size(); ++i)
+    for (std::int32_t k = nl.row_start()[i]; k < nl.row_start()[i + 1]; ++k) {
+      const std::int64_t a = p.id[i], b = p.id[nl.col()[k]];
+      nl.set_history(k, tag(static_cast<int>(a), static_cast<int>(b)));
+      nl.touching()[k] = static_cast<std::uint8_t>((a + b) % 2);
+    }
+}
+
+// Pair k of row i still carries the tag of tag_pairs_by_id.
+void expect_id_tag(const NeighborList& nl, const Particles& p, std::size_t i, std::int32_t k) {
+  const std::int64_t a = p.id[i], b = p.id[nl.col()[k]];
+  const ContactHistory t = tag(static_cast<int>(a), static_cast<int>(b)), h = nl.history(k);
+  EXPECT_TRUE(h.tangential == t.tangential && h.rolling == t.rolling) << a << "," << b;
+  EXPECT_EQ(nl.touching()[k], static_cast<std::uint8_t>((a + b) % 2)) << a << "," << b;
+}
+
 TEST(NeighborList, HistoryOfSurvivingPairsIsCarriedAcrossRebuilds) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> gauss(0, 1);
@@ -235,11 +254,7 @@ TEST(NeighborList, AppendedParticlesJoinTheListAsABuildWouldHaveThem) {
   const double skin = 0.5;
   NeighborList nl(skin);
   nl.build(p);
-  for (std::size_t i = 0; i + 1 < nl.row_start().size(); ++i)
-    for (std::int32_t k = nl.row_start()[i]; k < nl.row_start()[i + 1]; ++k) {
-      nl.set_history(k, tag(int(i), nl.col()[k]));
-      nl.touching()[k] = static_cast<std::uint8_t>((i + nl.col()[k]) % 2);
-    }
+  tag_pairs_by_id(nl, p);
   const PairSet before = list_pairs(nl);
   Vec3 lo = p.x[0], hi = p.x[0];
   for (const Vec3& x : p.x)
@@ -264,9 +279,7 @@ TEST(NeighborList, AppendedParticlesJoinTheListAsABuildWouldHaveThem) {
       const int j = nl.col()[k];
       const ContactHistory h = nl.history(k);
       if (before.count({int(i), j})) {
-        const ContactHistory t = tag(int(i), j);
-        EXPECT_TRUE(h.tangential == t.tangential && h.rolling == t.rolling) << i << "," << j;
-        EXPECT_EQ(nl.touching()[k], static_cast<std::uint8_t>((i + j) % 2)) << i << "," << j;
+        expect_id_tag(nl, p, i, k);
         ++kept;
       } else {
         EXPECT_TRUE(h.tangential == Vec3{} && h.rolling == Vec3{}) << "new pair " << i << "," << j;
@@ -277,8 +290,8 @@ TEST(NeighborList, AppendedParticlesJoinTheListAsABuildWouldHaveThem) {
   EXPECT_EQ(kept, before.size());
   EXPECT_GT(fresh, 60u);
   EXPECT_EQ(nl.appends(), 3u);
-  // Moved old particles make the rule the judge, not append: it refuses a
-  // list that no longer covers the store up to first_new, and an invalid one.
+  // append refuses a list that does not cover the store up to first_new, and
+  // an invalid one.
   const std::size_t n = p.size();
   p.add(static_cast<std::int64_t>(n) + 1, 0, 1.0, 1000, lo);
   p.add(static_cast<std::int64_t>(n) + 2, 0, 1.0, 1000, hi);
@@ -298,11 +311,7 @@ TEST(NeighborList, CompactionInPlaceKeepsTheListOfTheParticlesLeft) {
   const double skin = 0.5;
   NeighborList nl(skin);
   nl.build(p);
-  for (std::size_t i = 0; i + 1 < nl.row_start().size(); ++i)
-    for (std::int32_t k = nl.row_start()[i]; k < nl.row_start()[i + 1]; ++k) {
-      nl.set_history(k, tag(static_cast<int>(p.id[i]), static_cast<int>(p.id[nl.col()[k]])));
-      nl.touching()[k] = static_cast<std::uint8_t>((p.id[i] + p.id[nl.col()[k]]) % 2);
-    }
+  tag_pairs_by_id(nl, p);
   const std::size_t pairs_before = nl.pair_count();
   std::vector<char> keep(p.size(), 1);
   for (std::size_t i = 0; i < p.size(); ++i) keep[i] = u(rng) > 0.1;
@@ -315,12 +324,7 @@ TEST(NeighborList, CompactionInPlaceKeepsTheListOfTheParticlesLeft) {
   EXPECT_EQ(list_pairs(nl), brute(p, skin));
   EXPECT_LT(nl.pair_count(), pairs_before);
   for (std::size_t i = 0; i + 1 < nl.row_start().size(); ++i)
-    for (std::int32_t k = nl.row_start()[i]; k < nl.row_start()[i + 1]; ++k) {
-      const auto a = p.id[i], b = p.id[nl.col()[k]];
-      const ContactHistory t = tag(static_cast<int>(a), static_cast<int>(b)), h = nl.history(k);
-      EXPECT_TRUE(h.tangential == t.tangential && h.rolling == t.rolling) << a << "," << b;
-      EXPECT_EQ(nl.touching()[k], static_cast<std::uint8_t>((a + b) % 2)) << a << "," << b;
-    }
+    for (std::int32_t k = nl.row_start()[i]; k < nl.row_start()[i + 1]; ++k) expect_id_tag(nl, p, i, k);
   // Not for a list that did not cover the store.
   nl.invalidate();
   std::vector<char> all(p.size(), 1);

@@ -117,23 +117,15 @@ void MeshWallForces::run(std::size_t w, Wall& wall, Particles& p, const Material
   std::int32_t triangle[WallBatch::kCapacity];
   std::size_t contacts = 0;
   auto apply = [&] {
-    batch.evaluate();
-    for (std::size_t b = 0; b < batch.size(); ++b) {
-      const auto i = static_cast<std::size_t>(batch.i(b));
-      const Vec3 f = batch.force(b);
-      p.force[i] += f;
-      p.torque[i] += batch.torque_i(b);
-      const Vec3 torque = cross(batch.contact_point(b) - view.ref, -f) + batch.torque_j(b);
+    contacts += batch.add_to(p, view.ref, [&](std::size_t c, std::size_t, const Vec3& f, const Vec3& torque) {
       if (records) {
-        records->push_back({f, torque, batch.normal_force(b), triangle[b], static_cast<std::int32_t>(w)});
+        records->push_back({f, torque, batch.normal_force(c), triangle[c], static_cast<std::int32_t>(w)});
       } else {
         wall.force -= f;
         wall.torque += torque;
-        wall.triangle_force[static_cast<std::size_t>(triangle[b])] += batch.normal_force(b);
+        wall.triangle_force[static_cast<std::size_t>(triangle[c])] += batch.normal_force(c);
       }
-    }
-    contacts += batch.size();
-    batch.clear();
+    });
   };
   for (std::size_t q = from; q < to; ++q) {
     const std::size_t i = use_list ? static_cast<std::size_t>((*candidates)[q]) : q;

@@ -75,8 +75,26 @@ class WallBatch {
     for (std::size_t g = 0; g < groups; ++g) evaluate_group(g * kLanes);
   }
 
+  // Evaluates the staged contacts, adds each one's force and torque to its
+  // particle (p: the store the batch was made for) in staging order, and hands
+  // the wall's share to to_wall(c, i, force on the particle, torque on the wall
+  // about ref). Returns how many contacts there were, and empties the batch.
+  template <class ToWall>
+  std::size_t add_to(Particles& p, const Vec3& ref, ToWall&& to_wall) {
+    evaluate();
+    for (std::size_t c = 0; c < count_; ++c) {
+      const auto i = static_cast<std::size_t>(i_[c]);
+      const Vec3 f = force(c);
+      p.force[i] += f;
+      p.torque[i] += torque_i(c);
+      to_wall(c, i, f, cross(cp_[c] - ref, -f) + torque_j(c));
+    }
+    const std::size_t n = count_;
+    clear();
+    return n;
+  }
+
   std::int32_t i(std::size_t c) const { return i_[c]; }
-  Vec3 contact_point(std::size_t c) const { return cp_[c]; }
   Vec3 force(std::size_t c) const { return out_.force(c); }
   Vec3 torque_i(std::size_t c) const { return out_.torque_i(c); }
   Vec3 torque_j(std::size_t c) const { return out_.torque_j(c); }

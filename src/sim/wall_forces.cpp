@@ -184,18 +184,11 @@ void WallForces::primitive_run(Particles& p, const MaterialTable& materials, con
   // lanes (wall_batch.hpp), then added in that order.
   WallBatch batch(p, materials, wall.species, wall.pose.angular_velocity, hist.data(), history_dt);
   auto apply = [&] {
-    batch.evaluate();
-    for (std::size_t b = 0; b < batch.size(); ++b) {
-      const auto i = static_cast<std::size_t>(batch.i(b));
-      const Vec3 f = batch.force(b);
-      p.force[i] += f;
-      p.torque[i] += batch.torque_i(b);
+    contacts += batch.add_to(p, view.ref, [&](std::size_t, std::size_t i, const Vec3& f, const Vec3& torque) {
       BlockSum& sum = sums[i / kBlock];
       sum.force -= f;
-      sum.torque += cross(batch.contact_point(b) - view.ref, -f) + batch.torque_j(b);
-    }
-    contacts += batch.size();
-    batch.clear();
+      sum.torque += torque;
+    });
   };
   if (prim.kind == PrimitiveKind::Plane && view.identity) {
     // A plane in place, the common case (boxes, floors): touch()'s plane
