@@ -58,8 +58,8 @@ PairSet brute(const Particles& p, double skin) {
 
 // n spheres at uniform random positions in a cube sized for the given volume
 // fraction (overlaps allowed: the list is purely geometric).
-Particles random_particles(int n, const std::vector<double>& radii_choice, double r_lo, double r_hi,
-                           double fraction, std::mt19937_64& rng) {
+Particles random_particles(int n, const std::vector<double>& radii_choice, double r_lo, double r_hi, double fraction,
+                           std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0, 1);
   std::vector<double> r(n);
   double vol = 0;
@@ -125,7 +125,7 @@ TEST(NeighborList, MatchesBruteForceAfterBuildAndAfterMoves) {
 TEST(NeighborList, FarFlungParticleDoesNotBreakTheGrid) {
   std::mt19937_64 rng(7);
   Particles p = random_particles(500, {}, 1.0, 3.0, 0.3, rng);
-  p.add(1000, 0, 1.0, 1000, {1e4, -3e3, 5e3});   // far away, alone
+  p.add(1000, 0, 1.0, 1000, {1e4, -3e3, 5e3});        // far away, alone
   p.add(1001, 0, 2.0, 1000, {1e4 + 2.5, -3e3, 5e3});  // and a neighbour of it
   NeighborList nl(0.5);
   nl.build(p);
@@ -164,9 +164,7 @@ TEST(NeighborList, VerletSkinGuaranteeAndRebuildCriterion) {
   }
 }
 
-ContactHistory tag(int i, int j) {
-  return {Vec3{double(i), double(j), 1.0}, Vec3{0.5, double(i + j), 0}};
-}
+ContactHistory tag(int i, int j) { return {Vec3{double(i), double(j), 1.0}, Vec3{0.5, double(i + j), 0}}; }
 
 // Every listed pair tagged by its particles' ids: a history naming them and a
 // touching flag from them, which follow the pair through renumberings.
@@ -226,7 +224,7 @@ TEST(NeighborList, HistoryOfSurvivingPairsIsCarriedAcrossRebuilds) {
   // A pair that leaves the list forgets its history even if it comes back.
   std::size_t i0 = 0;
   while (nl.row_start()[i0] == nl.row_start()[i0 + 1]) ++i0;  // first non-empty row
-  const int a = nl.col()[nl.row_start()[i0]];                  // pair (i0, a), tagged above
+  const int a = nl.col()[nl.row_start()[i0]];                 // pair (i0, a), tagged above
   const Vec3 xa = p.x[a];
   p.x[a] = Vec3{1e4, 1e4, 1e4};
   nl.build(p);
@@ -238,6 +236,47 @@ TEST(NeighborList, HistoryOfSurvivingPairsIsCarriedAcrossRebuilds) {
     if (nl.col()[k] == a) {
       EXPECT_TRUE(nl.history(k).tangential == Vec3{} && nl.history(k).rolling == Vec3{});
     }
+}
+
+// Particles added to the store after a build and not appended: the next
+// build finds their pairs fresh, and the old pairs' histories come from the
+// last build's rows, which cover only the particles there were then.
+TEST(NeighborList, RebuildAfterParticlesWereAddedKeepsTheOldPairsHistories) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(0, 1);
+  Particles p = random_particles(1500, {1.0, 1.0, 2.5}, 0, 0, 0.35, rng);
+  const double skin = 0.5;
+  NeighborList nl(skin);
+  nl.build(p);
+  const auto& rs0 = nl.row_start();
+  for (std::size_t i = 0; i + 1 < rs0.size(); ++i)
+    for (std::int32_t k = rs0[i]; k < rs0[i + 1]; ++k) nl.set_history(k, tag(int(i), nl.col()[k]));
+  const PairSet before = list_pairs(nl);
+  double side = 0;
+  for (const Vec3& x : p.x) side = std::max({side, x.x, x.y, x.z});
+  for (int k = 0; k < 300; ++k) p.add(5000 + k, 0, 1.0, 1000, {side * u(rng), side * u(rng), side * u(rng)});
+  nl.build(p);
+  expect_well_formed(nl, p.size());
+  EXPECT_EQ(list_pairs(nl), brute(p, skin));
+  std::size_t kept = 0, fresh = 0;
+  const auto& rs = nl.row_start();
+  for (std::size_t i = 0; i + 1 < rs.size(); ++i)
+    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
+      const int j = nl.col()[k];
+      const ContactHistory h = nl.history(k);
+      if (before.count({int(i), j})) {
+        const ContactHistory t = tag(int(i), j);
+        EXPECT_TRUE(h.tangential == t.tangential && h.rolling == t.rolling) << i << "," << j;
+        EXPECT_EQ(nl.touching()[k], 1) << i << "," << j;
+        ++kept;
+      } else {
+        EXPECT_TRUE(h.tangential == Vec3{} && h.rolling == Vec3{}) << "new pair " << i << "," << j;
+        EXPECT_EQ(nl.touching()[k], 0) << i << "," << j;
+        fresh += j >= 1500;
+      }
+    }
+  EXPECT_EQ(kept, before.size());
+  EXPECT_GT(fresh, 300u);
 }
 
 // Particles appended to the store (an insertion) join the list without a
@@ -262,9 +301,9 @@ TEST(NeighborList, AppendedParticlesJoinTheListAsABuildWouldHaveThem) {
   for (int batch = 0; batch < 3; ++batch) {
     const std::size_t first_new = p.size();
     for (int k = 0; k < 25; ++k) {
-      const Vec3 at = batch < 2 ? Vec3{lo.x + (hi.x - lo.x) * u(rng), lo.y + (hi.y - lo.y) * u(rng),
-                                       lo.z + (hi.z - lo.z) * u(rng)}
-                                : p.x[first_new - 1] + Vec3{0.3 * k, 0, 0};  // a row of touching newcomers
+      const Vec3 at =
+          batch < 2 ? Vec3{lo.x + (hi.x - lo.x) * u(rng), lo.y + (hi.y - lo.y) * u(rng), lo.z + (hi.z - lo.z) * u(rng)}
+                    : p.x[first_new - 1] + Vec3{0.3 * k, 0, 0};  // a row of touching newcomers
       p.add(static_cast<std::int64_t>(p.size()) + 1, 0, k % 3 == 0 ? 3.5 : 1.0, 1000, at);
     }
     ASSERT_FALSE(nl.covers(p));
@@ -402,7 +441,7 @@ TEST(NeighborList, SimulationKeepsHistoriesWhenAParticleLeaves) {
     const double dx = std::sqrt((2 * r + 1e-6) * (2 * r + 1e-6) - (0.4 * r) * (0.4 * r));
     sim.add_particle(0, r, {-0.3, 0, 0.5}, {0.3, 0, 0});
     sim.add_particle(0, r, {-0.3 + dx, 0.4 * r, 0.5}, {-0.3, 0, 0});
-    sim.add_particle(0, r, {0.3, 0, r - 2e-6});                                 // on the floor
+    sim.add_particle(0, r, {0.3, 0, r - 2e-6});  // on the floor
     sim.compute_forces();
     return sim;
   };

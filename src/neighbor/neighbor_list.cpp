@@ -25,16 +25,23 @@ struct Grid {
   std::size_t index(int ix, int iy, int iz) const { return (std::size_t(iz) * ny + iy) * nx + ix; }
 };
 
-// Sort pair keys (row << 32 | col): a counting sort by row, O(pairs), then
-// each short row by column with insertion sort. A full std::sort of all keys
-// cost more than the rest of a rebuild together.
-void sort_by_row(std::vector<std::uint64_t>& pairs, std::size_t rows) {
+// Sort pair keys (row << 32 | col), found in several lists, into `out`: a
+// counting sort by row, O(pairs), then each short row by column with
+// insertion sort. A full std::sort of all keys cost more than the rest of a
+// rebuild together.
+void sort_by_row(const std::vector<std::vector<std::uint64_t>>& found, std::size_t rows,
+                 std::vector<std::uint64_t>& out) {
   std::vector<std::uint32_t> start(rows + 1, 0);
-  for (std::uint64_t k : pairs) ++start[(k >> 32) + 1];
+  std::size_t total = 0;
+  for (const auto& f : found) {
+    total += f.size();
+    for (std::uint64_t k : f) ++start[(k >> 32) + 1];
+  }
   for (std::size_t r = 1; r <= rows; ++r) start[r] += start[r - 1];
-  std::vector<std::uint64_t> out(pairs.size());
+  out.resize(total);
   std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (std::uint64_t k : pairs) out[fill[k >> 32]++] = k;
+  for (const auto& f : found)
+    for (std::uint64_t k : f) out[fill[k >> 32]++] = k;
   for (std::size_t r = 0; r < rows; ++r)
     for (std::uint32_t a = start[r] + 1; a < start[r + 1]; ++a) {
       const std::uint64_t key = out[a];
@@ -42,7 +49,6 @@ void sort_by_row(std::vector<std::uint64_t>& pairs, std::size_t rows) {
       for (; b > start[r] && out[b - 1] > key; --b) out[b] = out[b - 1];
       out[b] = key;
     }
-  pairs.swap(out);
 }
 
 }  // namespace
@@ -64,39 +70,48 @@ bool NeighborList::needs_rebuild(const Particles& p, int threads) const {
   return std::find(moved.begin(), moved.end(), 1) != moved.end();
 }
 
-std::vector<NeighborList::Carried> NeighborList::extract(const std::vector<std::int64_t>* map) const {
+std::vector<NeighborList::Carried> NeighborList::extract(const std::vector<std::int64_t>& map) const {
   std::vector<Carried> out;
   for (std::size_t i = 0; i + 1 < row_start_.size(); ++i)
     for (std::int32_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
       ContactHistory h = history(k);
       if (h.tangential == Vec3{} && h.rolling == Vec3{}) continue;
-      std::int64_t a = static_cast<std::int64_t>(i), b = col_[k];
-      if (map) {
-        a = (*map)[a];
-        b = (*map)[b];
-        if (a < 0 || b < 0) continue;
-        if (a > b) {
-          // The renumbering exchanged the pair's members. The history is i's
-          // state relative to j (the tangential spring, the rolling torque on
-          // i), so it changes sign with them.
-          std::swap(a, b);
-          h = {-h.tangential, -h.rolling};
-        }
+      std::int64_t a = map[i], b = map[static_cast<std::size_t>(col_[k])];
+      if (a < 0 || b < 0) continue;
+      if (a > b) {
+        // The renumbering exchanged the pair's members. The history is i's
+        // state relative to j (the tangential spring, the rolling torque on
+        // i), so it changes sign with them.
+        std::swap(a, b);
+        h = {-h.tangential, -h.rolling};
       }
       out.push_back({pair_key(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)), h});
     }
-  if (map) std::sort(out.begin(), out.end(), [](const Carried& l, const Carried& r) { return l.key < r.key; });
+  std::sort(out.begin(), out.end(), [](const Carried& l, const Carried& r) { return l.key < r.key; });
   return out;
 }
 
 void NeighborList::remap(const std::vector<std::int64_t>& old_to_new) {
-  pending_ = extract(&old_to_new);
+  pending_ = extract(old_to_new);
   has_pending_ = true;
   valid_ = false;
 }
 
 void NeighborList::build(const Particles& p, int threads) {
-  std::vector<Carried> carried = has_pending_ ? std::move(pending_) : extract(nullptr);
+  // Histories carried over: after a renumbering or a removal (remap) those
+  // extracted then, under the new numbers; otherwise the last build's rows
+  // themselves, kept aside and merged row by row with the new ones (where
+  // extracting them first took 1.4 ms of the drum benchmark's 19 ms rebuild).
+  const bool from_pending = has_pending_;
+  std::vector<Carried> carried;
+  if (from_pending) {
+    carried = std::move(pending_);
+  } else {
+    old_row_start_.swap(row_start_);
+    old_col_.swap(col_);
+    old_tangential_.swap(tangential_);
+    old_rolling_.swap(rolling_);
+  }
   has_pending_ = false;
   pending_.clear();
 
@@ -113,25 +128,35 @@ void NeighborList::build(const Particles& p, int threads) {
   if (n == 0) return;
 
   // Size levels: sorted distinct radii grouped greedily by level_ratio_.
-  std::vector<double> radii = p.radius;
-  std::sort(radii.begin(), radii.end());
-  radii.erase(std::unique(radii.begin(), radii.end()), radii.end());
+  // When the largest radius is within the ratio of the smallest, that is one
+  // level, found without sorting every radius (a sort the drum benchmark's
+  // rebuilds paid 0.4 ms each for).
   std::vector<double> level_max;  // largest radius per level, ascending
-  double level_min = radii.front();
-  for (double r : radii) {
-    if (r > level_ratio_ * level_min) {
-      level_min = r;
-      level_max.push_back(r);
-    } else if (level_max.empty()) {
-      level_max.push_back(r);
-    } else {
-      level_max.back() = r;
+  const auto [rmin, rmax] = std::minmax_element(p.radius.begin(), p.radius.end());
+  if (*rmax <= level_ratio_ * *rmin) {
+    level_max.push_back(*rmax);
+  } else {
+    std::vector<double> radii = p.radius;
+    std::sort(radii.begin(), radii.end());
+    radii.erase(std::unique(radii.begin(), radii.end()), radii.end());
+    double level_min = radii.front();
+    for (double r : radii) {
+      if (r > level_ratio_ * level_min) {
+        level_min = r;
+        level_max.push_back(r);
+      } else if (level_max.empty()) {
+        level_max.push_back(r);
+      } else {
+        level_max.back() = r;
+      }
     }
   }
   levels_ = static_cast<int>(level_max.size());
-  std::vector<int> level(n);
-  for (std::size_t i = 0; i < n; ++i)
-    level[i] = static_cast<int>(std::lower_bound(level_max.begin(), level_max.end(), p.radius[i]) - level_max.begin());
+  std::vector<int> level(n, 0);
+  if (levels_ > 1)
+    for (std::size_t i = 0; i < n; ++i)
+      level[i] =
+          static_cast<int>(std::lower_bound(level_max.begin(), level_max.end(), p.radius[i]) - level_max.begin());
 
   Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
   Vec3 hi = -lo;
@@ -172,7 +197,8 @@ void NeighborList::build(const Particles& p, int threads) {
   {
     std::vector<std::vector<std::int32_t>> fill(levels_);
     for (int l = 0; l < levels_; ++l) fill[l].assign(grids[l].start.begin(), grids[l].start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) grids[level[i]].items[fill[level[i]][cell_of[i]]++] = static_cast<std::int32_t>(i);
+    for (std::size_t i = 0; i < n; ++i)
+      grids[level[i]].items[fill[level[i]][cell_of[i]]++] = static_cast<std::int32_t>(i);
   }
   // Positions and radii copied in cell order, so that scanning a cell reads
   // contiguous memory.
@@ -202,28 +228,56 @@ void NeighborList::build(const Particles& p, int threads) {
   };
   // Pairs within a level: each cell against itself and its 13 forward
   // neighbours (cells are at least one largest diameter plus the skin wide).
-  static const int kHalf[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1}, {0, -1, 1}, {1, -1, 1},
-                                   {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},  {-1, 1, 1}, {0, 1, 1},   {1, 1, 1}};
+  // Cells along x lie one after another in the packed arrays, so the 13 are
+  // five runs of particles: the next cell in x, and three cells in x on each
+  // of four rows; one loop per run, over about eight particles where one per
+  // cell had about two. Every pair tested is written and kept when close
+  // (no branch on the test, which goes either way). The list gets the same
+  // pairs in another order, which sort_by_row makes the same rows.
+  static const int kRows[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};  // (dy, dz) of the forward rows
   auto same_level = [&](int l, int iz, std::vector<std::uint64_t>& out) {
     const Grid& g = grids[l];
     const auto& pk = packed[l];
+    std::size_t m = 0;
     for (int iy = 0; iy < g.ny; ++iy)
       for (int ix = 0; ix < g.nx; ++ix) {
         const std::size_t c = g.index(ix, iy, iz);
         const std::int32_t b0 = g.start[c], b1 = g.start[c + 1];
         if (b0 == b1) continue;
-        for (std::int32_t a = b0; a < b1; ++a)
-          for (std::int32_t b = a + 1; b < b1; ++b)
-            if (close(pk[a], pk[b])) out.push_back(key(g.items[a], g.items[b]));
-        for (const auto& o : kHalf) {
-          const int jx = ix + o[0], jy = iy + o[1], jz = iz + o[2];
-          if (jx < 0 || jy < 0 || jz < 0 || jx >= g.nx || jy >= g.ny || jz >= g.nz) continue;
-          const std::size_t c2 = g.index(jx, jy, jz);
-          for (std::int32_t a = b0; a < b1; ++a)
-            for (std::int32_t b = g.start[c2]; b < g.start[c2 + 1]; ++b)
-              if (close(pk[a], pk[b])) out.push_back(key(g.items[a], g.items[b]));
+        std::int32_t run[5][2];
+        int runs = 0;
+        std::size_t reach = 0;
+        if (ix + 1 < g.nx) {
+          run[runs][0] = g.start[c + 1];
+          run[runs++][1] = g.start[c + 2];
+        }
+        const int x0 = std::max(ix - 1, 0), x1 = std::min(ix + 1, g.nx - 1);
+        for (const auto& d : kRows) {
+          const int jy = iy + d[0], jz = iz + d[1];
+          if (jy < 0 || jy >= g.ny || jz >= g.nz) continue;
+          run[runs][0] = g.start[g.index(x0, jy, jz)];
+          run[runs++][1] = g.start[g.index(x1, jy, jz) + 1];
+        }
+        for (int k = 0; k < runs; ++k) reach += static_cast<std::size_t>(run[k][1] - run[k][0]);
+        const std::size_t here = static_cast<std::size_t>(b1 - b0);
+        const std::size_t most = here * (here - 1) / 2 + here * reach;
+        if (out.size() < m + most) out.resize(std::max(2 * out.size(), m + most));
+        std::uint64_t* o = out.data();
+        for (std::int32_t a = b0; a < b1; ++a) {
+          const Packed pa = pk[a];
+          const std::int32_t ia = g.items[a];
+          for (std::int32_t b = a + 1; b < b1; ++b) {
+            o[m] = key(ia, g.items[b]);
+            m += close(pa, pk[b]);
+          }
+          for (int k = 0; k < runs; ++k)
+            for (std::int32_t b = run[k][0]; b < run[k][1]; ++b) {
+              o[m] = key(ia, g.items[b]);
+              m += close(pa, pk[b]);
+            }
         }
       }
+    out.resize(m);
   };
   // Pairs across levels: each large particle scans the grids of smaller ones.
   auto across_levels = [&](int big, std::size_t kb, std::vector<std::uint64_t>& out) {
@@ -255,22 +309,22 @@ void NeighborList::build(const Particles& p, int threads) {
   for (int big = 1; big < levels_; ++big)
     for (std::size_t from = 0; from < grids[big].items.size(); from += kBigBlock)
       slabs.push_back({big, -1, from, std::min(grids[big].items.size(), from + kBigBlock)});
-  std::vector<std::vector<std::uint64_t>> found(slabs.size());
+  std::vector<std::vector<std::uint64_t>>& found = found_;  // kept between builds: no allocation per build
+  if (found.size() < slabs.size()) found.resize(slabs.size());
   parallel_for(
       threads, slabs.size(),
       [&](std::size_t s) {
         const Slab& slab = slabs[s];
+        found[s].clear();
         if (slab.z >= 0)
           same_level(slab.level, slab.z, found[s]);
         else
           for (std::size_t kb = slab.from; kb < slab.to; ++kb) across_levels(slab.level, kb, found[s]);
       },
       Schedule::Dynamic);
-  std::size_t total = 0;
-  for (const auto& f : found) total += f.size();
-  std::vector<std::uint64_t> pairs;
-  pairs.reserve(total);
-  for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
+  for (std::size_t s = slabs.size(); s < found.size(); ++s) found[s].clear();
+  std::vector<std::uint64_t>& pairs = sorted_;
+  sort_by_row(found, n, pairs);
   // Spheres of one rigid body never contact each other: they move together.
   if (std::any_of(p.body.begin(), p.body.end(), [](std::int32_t b) { return b >= 0; }))
     std::erase_if(pairs, [&](std::uint64_t key) {
@@ -287,7 +341,6 @@ void NeighborList::build(const Particles& p, int threads) {
     std::erase_if(pairs, shaped);
     std::sort(shape_pairs_.begin(), shape_pairs_.end());
   }
-  sort_by_row(pairs, n);
   // Room for a quarter more pairs when the arrays must grow: assign() would
   // reallocate to the exact size at every build that finds a few more pairs,
   // and fresh memory costs a page fault per 4 KiB (on the benchmark's virtual
@@ -304,16 +357,36 @@ void NeighborList::build(const Particles& p, int threads) {
   rolling_.assign(pairs.size(), Vec3{});
   // Carried pairs touched at the last step; the force loop clears the rest.
   touching_.assign(pairs.size(), 0);
+  auto carry = [&](std::size_t k, const ContactHistory& h) {
+    set_history(k, h);
+    touching_[k] = 1;
+  };
+  // Rows of the last build: its particles are these (no renumbering since,
+  // or it would have gone through remap), and perhaps more appended.
+  const std::size_t old_rows = from_pending || old_row_start_.empty() ? 0 : std::min(n, old_row_start_.size() - 1);
   std::size_t c = 0;
+  std::size_t row = n;
+  std::int32_t at = 0, row_end = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const std::uint64_t key = pairs[k];
-    ++row_start_[(key >> 32) + 1];
-    col_[k] = static_cast<std::int32_t>(key & 0xffffffffu);
-    // Carry history: both sequences are sorted by key.
-    while (c < carried.size() && carried[c].key < key) ++c;
-    if (c < carried.size() && carried[c].key == key) {
-      set_history(k, carried[c].h);
-      touching_[k] = 1;
+    const std::size_t i = static_cast<std::size_t>(key >> 32);
+    const std::int32_t j = static_cast<std::int32_t>(key & 0xffffffffu);
+    ++row_start_[i + 1];
+    col_[k] = j;
+    if (from_pending) {  // both sequences are sorted by key
+      while (c < carried.size() && carried[c].key < key) ++c;
+      if (c < carried.size() && carried[c].key == key) carry(k, carried[c].h);
+    } else if (i < old_rows) {  // both rows are sorted by column
+      if (i != row) {
+        row = i;
+        at = old_row_start_[i];
+        row_end = old_row_start_[i + 1];
+      }
+      while (at < row_end && old_col_[at] < j) ++at;
+      if (at < row_end && old_col_[at] == j) {
+        const ContactHistory h{old_tangential_[at], old_rolling_[at]};
+        if (!(h.tangential == Vec3{} && h.rolling == Vec3{})) carry(k, h);
+      }
     }
   }
   for (std::size_t i = 1; i <= n; ++i) row_start_[i] += row_start_[i - 1];
@@ -381,7 +454,8 @@ bool NeighborList::append(const Particles& p, std::size_t first_new) {
       std::move_backward(tangential_.begin() + old_begin, tangential_.begin() + old_end,
                          tangential_.begin() + (end - gained));
       std::move_backward(rolling_.begin() + old_begin, rolling_.begin() + old_end, rolling_.begin() + (end - gained));
-      std::move_backward(touching_.begin() + old_begin, touching_.begin() + old_end, touching_.begin() + (end - gained));
+      std::move_backward(touching_.begin() + old_begin, touching_.begin() + old_end,
+                         touching_.begin() + (end - gained));
     }
     for (std::size_t g = 0; g < gained; ++g) {
       const std::size_t k = end - gained + g;

@@ -103,7 +103,8 @@ class NeighborList {
     std::uint64_t key;
     ContactHistory h;
   };
-  std::vector<Carried> extract(const std::vector<std::int64_t>* map) const;
+  // The pairs with a history, under the numbers of old_to_new (-1: gone), by key.
+  std::vector<Carried> extract(const std::vector<std::int64_t>& old_to_new) const;
 
   double skin_;
   double level_ratio_;
@@ -116,6 +117,13 @@ class NeighborList {
   std::vector<Vec3> x_at_build_;
   mutable std::vector<char> moved_;  // needs_rebuild's per-chunk answers
   std::vector<Carried> pending_;
+  // The last build's rows, set aside while the next build carries their
+  // histories over, and the search's buffers (pairs per slab of cells, then
+  // sorted): kept, so a rebuild allocates nothing once the sizes settle.
+  std::vector<std::int32_t> old_row_start_, old_col_;
+  std::vector<Vec3> old_tangential_, old_rolling_;
+  std::vector<std::vector<std::uint64_t>> found_;
+  std::vector<std::uint64_t> sorted_;
   std::vector<std::uint64_t> shape_pairs_;
   bool has_pending_ = false;
   std::uint64_t builds_ = 0;

@@ -2,11 +2,11 @@
 
 namespace demix {
 
-std::vector<std::int64_t> Domain::remove_escaped(Particles& p, Bodies& b) {
+std::vector<std::int64_t> Domain::remove_escaped(Particles& p, Bodies& b, bool spheres_may_have_left) {
   last_removed_.clear();
   if (!box_) return {};
   // Every step: look first, and allocate only when a particle has left.
-  std::size_t first = 0;
+  std::size_t first = spheres_may_have_left ? 0 : p.size();
   while (first < p.size() && (p.body[first] >= 0 || box_->contains(p.x[first]))) ++first;
   std::size_t first_body = 0;
   while (first_body < b.size() && box_->contains(b.x[first_body])) ++first_body;

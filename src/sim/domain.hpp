@@ -34,7 +34,10 @@ class Domain {
   // Returns the old-to-new slot map (-1: removed) when any left, else an
   // empty map: the parts that keep per-particle state remap by it. Bodies
   // are compacted too, and the particles' body indices follow.
-  std::vector<std::int64_t> remove_escaped(Particles& p, Bodies& b);
+  // spheres_may_have_left: false when the drift found every free particle
+  // inside the box (SphereVerlet::spheres_left), which spares the scan.
+  std::vector<std::int64_t> remove_escaped(Particles& p, Bodies& b, bool spheres_may_have_left = true);
+  const Box* box() const { return box_ ? &*box_ : nullptr; }
   // Particles removed by the last call, and by all calls.
   const std::vector<Removed>& last_removed() const { return last_removed_; }
   std::size_t lost() const { return lost_; }

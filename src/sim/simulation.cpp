@@ -28,8 +28,8 @@ std::size_t Simulation::add_particle(int species, double radius, Vec3 x, Vec3 v,
   return slot;
 }
 
-std::size_t Simulation::add_clump(int species, const ClumpShape& shape, int shape_id, double scale, Vec3 x, Quaternion q,
-                                  Vec3 v, Vec3 omega, double density, std::int64_t id) {
+std::size_t Simulation::add_clump(int species, const ClumpShape& shape, int shape_id, double scale, Vec3 x,
+                                  Quaternion q, Vec3 v, Vec3 omega, double density, std::int64_t id) {
   const double rho = density > 0 ? density : materials_.species(species).density;
   if (id < 0) id = next_id_;
   next_id_ = std::max(next_id_, id + 1);
@@ -189,7 +189,7 @@ void Simulation::step() {
   bool moved;
   {
     PartTimer timer(times_, StepPart::Integration);
-    moved = integrator_.first_half(particles_, nlist_, dt_, threads_, step_);
+    moved = integrator_.first_half(particles_, nlist_, dt_, threads_, step_, domain_.box());
   }
   // Bodies after the spheres: they place their particles over the drift.
   if (bodies_.size() > 0) {
@@ -201,7 +201,7 @@ void Simulation::step() {
   // If any particle left, the list no longer covers the rest.
   {
     PartTimer timer(times_, StepPart::Removal);
-    const auto map = domain_.remove_escaped(particles_, bodies_);
+    const auto map = domain_.remove_escaped(particles_, bodies_, integrator_.spheres_left());
     if (!map.empty()) particles_compacted(map);
   }
   // Forces at t+dt, then the second half: v(t+dt) = v(t+dt/2) + dt/2 F(t+dt)/m.

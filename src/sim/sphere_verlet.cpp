@@ -18,8 +18,11 @@ namespace {
 // shuffle the vectors' components apart and back (the drift's share of the
 // dense-bed profile: 8.0 % against 5.5 %). The rule on moved particles goes
 // over each run of particles again while it is in cache.
-// With Check, also returns whether a particle moved more than sqrt(limit2)
-// from its place at_build.
+// With Check, also finds whether a particle moved more than sqrt(limit2)
+// from its place at_build (bit 0 of the answer); with Bounds, whether one is
+// now outside the box lo_hi (lo x, y, z, hi x, y, z; bit 1): the domain's
+// removal then looks for it, where it scanned every particle every step (2 %
+// of the drum benchmark's run).
 // free_blocks (null: every particle is free) flags the blocks of
 // SphereVerlet::kBlock particles that hold a free one: a run without one is
 // skipped, for a rigid body's particles move with their body and the kick has
@@ -27,13 +30,13 @@ namespace {
 // are, and the body places its particles over the drift; its own first half
 // applies the rebuild rule to them). The settled 10,000-clump bed of
 // bench/clumps, 2,000 steps on one thread: 3.26 s where it took 3.71.
-template <bool Drift, bool Check>
+template <bool Drift, bool Check, bool Bounds>
 int kick(std::size_t begin, std::size_t end, double* __restrict x, double* __restrict v, double* __restrict omega,
          const double* __restrict force, const double* __restrict torque, const double* __restrict lin,
          const double* __restrict ang, const double dt, const double* __restrict at_build, const double limit2,
-         const char* __restrict free_blocks) {
-  static_assert(Drift || !Check, "the rule is checked on drifted positions");
-  int moved = 0;
+         const char* __restrict free_blocks, const double* __restrict lo_hi) {
+  static_assert(Drift || (!Check && !Bounds), "the rules are checked on drifted positions");
+  int moved = 0, left = 0;
   constexpr std::size_t kRun = 256;
   constexpr std::size_t kBlock = SphereVerlet::kBlock;
   for (std::size_t r = begin; r < end; r += kRun) {
@@ -55,8 +58,18 @@ int kick(std::size_t begin, std::size_t end, double* __restrict x, double* __res
         moved |= dx * dx + dy * dy + dz * dz > limit2;
       }
     }
+    if constexpr (Bounds) {
+      // As Box::contains, so that a NaN position counts as outside.
+      const double lx = lo_hi[0], ly = lo_hi[1], lz = lo_hi[2], hx = lo_hi[3], hy = lo_hi[4], hz = lo_hi[5];
+      for (std::size_t i = r; i < r_end; ++i) {
+        const std::size_t c = 3 * i;
+        const int in =
+            (x[c] >= lx) & (x[c] <= hx) & (x[c + 1] >= ly) & (x[c + 1] <= hy) & (x[c + 2] >= lz) & (x[c + 2] <= hz);
+        left |= in ^ 1;
+      }
+    }
   }
-  return moved;
+  return moved | (left << 1);
 }
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "kick walks the vectors' doubles");
 
@@ -96,10 +109,13 @@ void SphereVerlet::refresh(const Particles& p, double dt) {
 // sweep, range_balance.hpp): the same number of particles took one thread of
 // the benchmark machine 1.45 times as long as the other. A thread done with
 // its share takes chunks of the others' (chunk_queue.hpp).
-bool SphereVerlet::first_half(Particles& p, const NeighborList& nlist, double dt, int threads, std::int64_t step) {
+bool SphereVerlet::first_half(Particles& p, const NeighborList& nlist, double dt, int threads, std::int64_t step,
+                              const Box* box) {
   const std::size_t n = p.size();
   refresh(p, dt);
   const bool check = nlist.covers(p);
+  const double lo_hi[6] = {box ? box->lo.x : 0, box ? box->lo.y : 0, box ? box->lo.z : 0,
+                           box ? box->hi.x : 0, box ? box->hi.y : 0, box ? box->hi.z : 0};
   const int shares = n > 4096 ? std::max(threads, 1) : 1;
   if (step % 50 == 0) balance_.update();
   balance_.cut(shares, n, 64, cut_);  // at multiples of 64: whole vectors
@@ -108,11 +124,12 @@ bool SphereVerlet::first_half(Particles& p, const NeighborList& nlist, double dt
   if (shares > 1) chunks_.reset(cut_, kDriftChunk);
   parallel_for(shares, static_cast<std::size_t>(shares), [&](std::size_t s) {
     const auto start = RangeBalance::Clock::now();
-    const auto run = check ? kick<true, true> : kick<true, false>;
+    const auto run = check ? (box ? kick<true, true, true> : kick<true, true, false>)
+                           : (box ? kick<true, false, true> : kick<true, false, false>);
     auto drift = [&](std::size_t begin, std::size_t end) {
       return run(begin, end, &p.x.data()->x, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
                  &p.torque.data()->x, lin_.data(), ang_.data(), dt, check ? &nlist.positions_at_build()->x : nullptr,
-                 nlist.moved_limit2(), free_blocks());
+                 nlist.moved_limit2(), free_blocks(), lo_hi);
     };
     if (shares == 1) {
       moved_[s] = static_cast<char>(drift(0, n));
@@ -128,12 +145,15 @@ bool SphereVerlet::first_half(Particles& p, const NeighborList& nlist, double dt
     balance_.record(static_cast<int>(s), std::chrono::duration<double>(RangeBalance::Clock::now() - start).count(),
                     static_cast<double>(done) / static_cast<double>(n));
   });
-  return std::find(moved_.begin(), moved_.end(), 1) != moved_.end();
+  int any = 0;
+  for (char m : moved_) any |= m;
+  left_ = (any & 2) != 0;
+  return (any & 1) != 0;
 }
 
 void SphereVerlet::second_half(Particles& p, std::size_t begin, std::size_t end) const {
-  kick<false, false>(begin, end, nullptr, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x, &p.torque.data()->x,
-                     lin_.data(), ang_.data(), half_, nullptr, 0, free_blocks());
+  kick<false, false, false>(begin, end, nullptr, &p.v.data()->x, &p.omega.data()->x, &p.force.data()->x,
+                            &p.torque.data()->x, lin_.data(), ang_.data(), half_, nullptr, 0, free_blocks(), nullptr);
 }
 
 }  // namespace demix

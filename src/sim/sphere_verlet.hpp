@@ -17,6 +17,7 @@
 
 #include "neighbor/neighbor_list.hpp"
 #include "sim/chunk_queue.hpp"
+#include "sim/domain.hpp"
 #include "sim/range_balance.hpp"
 #include "state/particles.hpp"
 
@@ -35,7 +36,13 @@ class SphereVerlet {
   // threads (`step`: the step's number, which paces the re-balancing). Returns
   // whether a particle moved more than half the skin since the list was built
   // (false when the list does not cover the particles: the caller rebuilds then).
-  bool first_half(Particles& p, const NeighborList& nlist, double dt, int threads, std::int64_t step);
+  // With a box (the domain's), also notes whether a free particle is now
+  // outside it (spheres_left).
+  bool first_half(Particles& p, const NeighborList& nlist, double dt, int threads, std::int64_t step,
+                  const Box* box = nullptr);
+  // After first_half with a box: some free particle may be outside it (a
+  // rigid body's, in a run with free ones, may also have set it).
+  bool spheres_left() const { return left_; }
   // Half-kick with the new forces of particles begin .. end-1.
   void second_half(Particles& p, std::size_t begin, std::size_t end) const;
 
@@ -49,7 +56,8 @@ class SphereVerlet {
   const char* free_blocks() const { return free_blocks_.empty() ? nullptr : free_blocks_.data(); }
   double half_ = 0;
   bool stale_ = true;
-  std::vector<char> moved_;      // per thread share of the drift: a particle moved too far
+  bool left_ = true;
+  std::vector<char> moved_;       // per thread share of the drift: a particle moved too far
   std::vector<std::size_t> cut_;  // the threads' shares of the drift: particles cut[t] .. cut[t + 1] - 1
   RangeBalance balance_;          // and their fractions, by the threads' measured speed there
   ChunkQueue chunks_;             // the shares' chunks, taken by whichever thread is free

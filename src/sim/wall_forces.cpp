@@ -7,12 +7,13 @@
 // particles and then over blocks in order, so the totals do not depend on the
 // thread count either. A run's mesh-wall contacts come after its other
 // walls' (mesh_wall_forces.hpp).
+#include "sim/wall_forces.hpp"
+
 #include <algorithm>
 #include <chrono>
 
 #include "contact/contact_law.hpp"
 #include "core/parallel.hpp"
-#include "sim/wall_forces.hpp"
 #include "sim/wall_batch.hpp"
 #include "sim/wall_contact.hpp"
 
@@ -78,10 +79,17 @@ void WallForces::build_candidates(const Particles& p, double skin, int threads) 
     candidate_pose_[w] = wall.pose;
     // How far from the wall's reference point the particles reach: a rotation
     // by an angle moves the wall's points there by at most angle * reach.
-    double reach = 0;
+    // Walls about one point (a drum's shell, caps and lifters) share it.
     const Vec3 ref = wall.reference_point();
-    for (std::size_t i = 0; i < p.size(); ++i) reach = std::max(reach, norm(p.x[i] - ref) + p.radius[i] + skin);
-    candidate_reach_[w] = reach;
+    std::size_t same = 0;
+    while (same < w && !(walls_[same].active && walls_[same].reference_point() == ref)) ++same;
+    if (same < w) {
+      candidate_reach_[w] = candidate_reach_[same];
+    } else {
+      double reach = 0;
+      for (std::size_t i = 0; i < p.size(); ++i) reach = std::max(reach, norm(p.x[i] - ref) + p.radius[i] + skin);
+      candidate_reach_[w] = reach;
+    }
     const std::size_t base = offset_[w];
     if (wall.mesh) {
       mesh_.collect(w, wall, p, skin, true, candidates_[base], threads);
@@ -248,8 +256,8 @@ bool WallForces::compute(Particles& p, const Bodies& b, const std::vector<Specie
     if (wall.mesh) {
       std::fill(wall.triangle_force.begin(), wall.triangle_force.end(), 0.0);
       const std::vector<std::int32_t>* list = has_list(w) ? &candidates_[offset_[w]] : nullptr;
-      meshes_.push_back({w, 0, offset_[w], list ? (list->empty() ? &kNoCandidate : list->data()) : nullptr,
-                         list ? list->size() : n});
+      meshes_.push_back(
+          {w, 0, offset_[w], list ? (list->empty() ? &kNoCandidate : list->data()) : nullptr, list ? list->size() : n});
       continue;
     }
     // A wall switched on since the last rebuild has no list yet.
@@ -366,7 +374,8 @@ bool WallForces::compute(Particles& p, const Bodies& b, const std::vector<Specie
 std::pair<std::size_t, std::size_t> WallForces::run_of(const Part& part, std::size_t lo, std::size_t hi) {
   if (!part.list) return {lo, hi};
   const std::int32_t* end = part.list + part.count;
-  const auto from = static_cast<std::size_t>(std::lower_bound(part.list, end, static_cast<std::int32_t>(lo)) - part.list);
+  const auto from =
+      static_cast<std::size_t>(std::lower_bound(part.list, end, static_cast<std::int32_t>(lo)) - part.list);
   const auto to =
       static_cast<std::size_t>(std::lower_bound(part.list + from, end, static_cast<std::int32_t>(hi)) - part.list);
   return {from, to};

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 namespace demix {
@@ -80,16 +81,21 @@ void MeshSurface::prepare() {
     for (std::size_t k = 0; k < t.size(); ++k)
       for (int c = 0; c < 3; ++c) vertex_tris_[fill[t[k][c]]++] = static_cast<std::int32_t>(k);
   }
-  // Bins: cells about twice the mean edge length, at most ~4 cells per triangle.
+  // Bins: cells about twice the mean shortest edge, at most ~4 cells per triangle.
   lo_ = hi_ = v.empty() ? Vec3{} : v[0];
   for (const Vec3& p : v)
     for (int d = 0; d < 3; ++d) {
       lo_[d] = std::min(lo_[d], p[d]);
       hi_[d] = std::max(hi_[d], p[d]);
     }
+  // Twice the mean shortest edge: a drum's or silo's shell is long thin
+  // triangles, and bins twice their mean edge were a few centimetres wide, each
+  // listing dozens of triangles for every query to look at and none far from
+  // the shell (the clearance below then saw nothing to skip).
   double edge_sum = 0;
-  for (const auto& tri : t) edge_sum += norm(v[tri[1]] - v[tri[0]]) + norm(v[tri[2]] - v[tri[1]]);
-  cell_ = t.empty() ? 1.0 : std::max(2 * edge_sum / (2.0 * double(t.size())), 1e-9);
+  for (const auto& tri : t)
+    edge_sum += std::min({norm(v[tri[1]] - v[tri[0]]), norm(v[tri[2]] - v[tri[1]]), norm(v[tri[0]] - v[tri[2]])});
+  cell_ = t.empty() ? 1.0 : std::max(2 * edge_sum / double(t.size()), 1e-9);
   const double extent = std::max({hi_.x - lo_.x, hi_.y - lo_.y, hi_.z - lo_.z, 1e-9});
   cell_ = std::max(cell_, extent / 256);
   auto dims = [&] {
@@ -126,16 +132,65 @@ void MeshSurface::prepare() {
   for (std::size_t c = 0; c < bins.size(); ++c) bin_start_[c + 1] = bin_start_[c] + std::int32_t(bins[c].size());
   bin_tris_.clear();
   for (const auto& b : bins) bin_tris_.insert(bin_tris_.end(), b.begin(), b.end());
+  prepare_clearance();
+}
+
+// Each bin's clearance: a lower bound on the distance from any point of the
+// bin to the surface. Every triangle lies within the bins that list it, so a
+// bin k bins away (in the largest of the three directions) from the nearest
+// listed bin has k - 1 whole bins between: at least (k - 1) cells. The bin
+// distances by a breadth-first pass from the listed bins over the 26
+// neighbours, which is the distance in that norm. A query whose radius is
+// below its bin's clearance has no triangle to test: the inside of a meshed
+// drum, silo or cylinder, most of the particles of a list build.
+void MeshSurface::prepare_clearance() {
+  const std::size_t bins = bin_start_.size() - 1;
+  std::vector<std::int32_t> steps(bins, -1), queue;
+  queue.reserve(bins);
+  for (std::size_t c = 0; c < bins; ++c)
+    if (bin_start_[c + 1] > bin_start_[c]) {
+      steps[c] = 0;
+      queue.push_back(static_cast<std::int32_t>(c));
+    }
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const std::size_t c = static_cast<std::size_t>(queue[head]);
+    const int x = static_cast<int>(c % std::size_t(nx_)),
+              y = static_cast<int>((c / std::size_t(nx_)) % std::size_t(ny_)),
+              z = static_cast<int>(c / (std::size_t(nx_) * std::size_t(ny_)));
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int jx = x + dx, jy = y + dy, jz = z + dz;
+          if (jx < 0 || jy < 0 || jz < 0 || jx >= nx_ || jy >= ny_ || jz >= nz_) continue;
+          const std::size_t j = (std::size_t(jz) * ny_ + jy) * nx_ + jx;
+          if (steps[j] >= 0) continue;
+          steps[j] = steps[c] + 1;
+          queue.push_back(static_cast<std::int32_t>(j));
+        }
+  }
+  // No listed bin at all (no triangles): nothing is near.
+  clearance_.assign(bins, 0.0);
+  for (std::size_t c = 0; c < bins; ++c)
+    clearance_[c] = steps[c] < 0 ? std::numeric_limits<double>::infinity()
+                                 // less a hair for the rounding of the bin a point falls in
+                                 : std::max(0, steps[c] - 1) * cell_ * (1 - 1e-9);
 }
 
 template <class F>
 void MeshSurface::for_triangles_near(const Vec3& x, double r, F&& f) const {
   for (int d = 0; d < 3; ++d)
     if (x[d] + r < lo_[d] || x[d] - r > hi_[d]) return;
-  auto idx = [&](double a, double origin, int n) { return std::clamp(int(std::floor((a - origin) / cell_)), 0, n - 1); };
+  auto idx = [&](double a, double origin, int n) {
+    return std::clamp(int(std::floor((a - origin) / cell_)), 0, n - 1);
+  };
   const int x0 = idx(x.x - r, lo_.x, nx_), x1 = idx(x.x + r, lo_.x, nx_);
   const int y0 = idx(x.y - r, lo_.y, ny_), y1 = idx(x.y + r, lo_.y, ny_);
   const int z0 = idx(x.z - r, lo_.z, nz_), z1 = idx(x.z + r, lo_.z, nz_);
+  // A point outside the bins is at least as far from the surface as its
+  // nearest point inside them, which lies in the bin the clamped indices give.
+  if (!clearance_.empty() &&
+      clearance_[(std::size_t(idx(x.z, lo_.z, nz_)) * ny_ + idx(x.y, lo_.y, ny_)) * nx_ + idx(x.x, lo_.x, nx_)] > r)
+    return;
   // Triangles whose bounding sphere the sphere cannot reach are skipped before
   // the closest-point test; a triangle met in several bins is visited once.
   thread_local std::vector<std::int32_t> seen;
@@ -198,8 +253,8 @@ int MeshSurface::contacts(const Vec3& x, double r, MeshContact* out, int max_out
   return resolve(x, r, cand, out, max_out);
 }
 
-int MeshSurface::contacts_among(const Vec3& x, double r, const std::int32_t* tris, std::size_t count,
-                                MeshContact* out, int max_out) const {
+int MeshSurface::contacts_among(const Vec3& x, double r, const std::int32_t* tris, std::size_t count, MeshContact* out,
+                                int max_out) const {
   thread_local std::vector<Candidate> cand;
   cand.clear();
   const auto& v = mesh_.vertices;

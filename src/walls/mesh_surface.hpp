@@ -18,7 +18,8 @@
 // Real-Time Collision Detection, 2005, sec. 5.1.5.)
 //
 // Triangles are binned in a uniform grid so a query looks at the triangles
-// of a few cells only.
+// of a few cells only; a query in a bin far from every triangle (the inside of
+// a meshed drum) stops at once.
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -28,9 +29,9 @@
 namespace demix {
 
 struct MeshContact {
-  Vec3 normal;    // unit, from the surface towards the sphere centre
+  Vec3 normal;  // unit, from the surface towards the sphere centre
   double overlap;
-  Vec3 point;     // contact point on the surface
+  Vec3 point;  // contact point on the surface
   std::int32_t triangle;
 };
 
@@ -60,6 +61,7 @@ class MeshSurface {
 
  private:
   void prepare();
+  void prepare_clearance();
   struct Candidate;
   int resolve(const Vec3& x, double r, const std::vector<Candidate>& cand, MeshContact* out, int max_out) const;
   template <class F>
@@ -68,14 +70,16 @@ class MeshSurface {
   TriangleMesh mesh_;
   std::vector<Vec3> normal_;
   std::vector<double> area_;
-  std::vector<Vec3> centre_;     // bounding sphere of each triangle, to skip far ones cheaply
+  std::vector<Vec3> centre_;  // bounding sphere of each triangle, to skip far ones cheaply
   std::vector<double> reach_;
-  std::vector<std::array<std::int32_t, 3>> neighbour_;  // across edge k = (v[k], v[k+1]); -1 on a boundary
-  std::vector<std::int32_t> vertex_start_, vertex_tris_; // triangles around each vertex
+  std::vector<std::array<std::int32_t, 3>> neighbour_;    // across edge k = (v[k], v[k+1]); -1 on a boundary
+  std::vector<std::int32_t> vertex_start_, vertex_tris_;  // triangles around each vertex
   Vec3 lo_, hi_;
   double cell_ = 1;
   int nx_ = 1, ny_ = 1, nz_ = 1;
   std::vector<std::int32_t> bin_start_, bin_tris_;
+  // Per bin, how far at least any point in it is from the surface.
+  std::vector<double> clearance_;
 };
 
 }  // namespace demix

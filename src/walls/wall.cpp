@@ -70,7 +70,7 @@ std::optional<WallContact> touch(const Primitive& p, const Vec3& x, double r) {
         // Inward normal of the generator line, pointing towards the axis.
         const double len = std::sqrt(len2);
         const double ns = dr / len, nr = -ds / len;  // perpendicular to (ds, dr)
-        const double sign = nr > 0 ? -1.0 : 1.0;  // inward: towards the axis (decreasing rho)
+        const double sign = nr > 0 ? -1.0 : 1.0;     // inward: towards the axis (decreasing rho)
         const double nsi = ns * sign, nri = nr * sign;
         const double d = (s - p.s0) * nsi + (rho - p.r0) * nri;  // signed distance, + inside
         if (d >= r) return std::nullopt;
@@ -84,19 +84,6 @@ std::optional<WallContact> touch(const Primitive& p, const Vec3& x, double r) {
     }
   }
   return std::nullopt;
-}
-
-Vec3 Wall::to_local(const Vec3& x) const {
-  const Vec3 c = motion.pivot;
-  Vec3 rel = x - pose.displacement - c;
-  if (pose.angle != 0) {
-    // cos(-a) = cos(a), sin(-a) = -sin(a): exactly so in IEEE arithmetic and
-    // the C library, so this is rotate(rel, axis, -angle) to the bit.
-    double co, si;
-    angle_trig(co, si);
-    rel = rotate(rel, motion.axis, co, -si);
-  }
-  return c + rel;
 }
 
 Vec3 Wall::dir_to_world(const Vec3& d) const {
@@ -177,7 +164,10 @@ Primitive make_cone(Vec3 axis_point, Vec3 axis, double s0, double r0, double s1,
   p.kind = PrimitiveKind::Cone;
   p.point = axis_point;
   p.normal = normalized(axis);
-  p.s0 = s0; p.r0 = r0; p.s1 = s1; p.r1 = r1;
+  p.s0 = s0;
+  p.r0 = r0;
+  p.s1 = s1;
+  p.r1 = r1;
   return p;
 }
 

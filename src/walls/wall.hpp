@@ -27,20 +27,20 @@ enum class PrimitiveKind {
 
 struct Primitive {
   PrimitiveKind kind = PrimitiveKind::Plane;
-  Vec3 point;                 // plane/rect/disk centre, cylinder/cone axis point
-  Vec3 normal{0, 0, 1};       // plane normal, or unit axis for cylinder/cone
-  Vec3 u, v;                  // rectangle/box-face in-plane unit axes
+  Vec3 point;            // plane/rect/disk centre, cylinder/cone axis point
+  Vec3 normal{0, 0, 1};  // plane normal, or unit axis for cylinder/cone
+  Vec3 u, v;             // rectangle/box-face in-plane unit axes
   double half_u = 0, half_v = 0;
-  double radius = 0;          // disk, cylinder
-  double s_min = -1e300, s_max = 1e300;  // cylinder extent along its axis
-  double s0 = 0, r0 = 0, s1 = 0, r1 = 0; // cone: radius r0 at axial s0, r1 at s1
-  bool inside = true;         // cylinder: particles inside
+  double radius = 0;                      // disk, cylinder
+  double s_min = -1e300, s_max = 1e300;   // cylinder extent along its axis
+  double s0 = 0, r0 = 0, s1 = 0, r1 = 0;  // cone: radius r0 at axial s0, r1 at s1
+  bool inside = true;                     // cylinder: particles inside
 };
 
 struct WallContact {
-  Vec3 normal;   // from the wall towards the particle centre, unit
+  Vec3 normal;  // from the wall towards the particle centre, unit
   double overlap;
-  Vec3 point;    // contact point on the wall surface
+  Vec3 point;  // contact point on the wall surface
 };
 
 std::optional<WallContact> touch(const Primitive& prim, const Vec3& x, double r);
@@ -73,7 +73,20 @@ struct Wall {
   Vec3 torque;  // about the wall's reference point (pivot + displacement)
 
   // Frame changes between the wall's own frame and the world frame.
-  Vec3 to_local(const Vec3& x) const;
+  // to_local is here, inline, for the candidate-list builds that map every
+  // particle into every mesh wall's frame.
+  Vec3 to_local(const Vec3& x) const {
+    const Vec3 c = motion.pivot;
+    Vec3 rel = x - pose.displacement - c;
+    if (pose.angle != 0) {
+      // cos(-a) = cos(a), sin(-a) = -sin(a): exactly so in IEEE arithmetic and
+      // the C library, so this is rotate(rel, axis, -angle) to the bit.
+      double co, si;
+      angle_trig(co, si);
+      rel = rotate(rel, motion.axis, co, -si);
+    }
+    return c + rel;
+  }
   Vec3 dir_to_world(const Vec3& d) const;
   Vec3 to_world(const Vec3& p) const;
   Vec3 reference_point() const { return motion.pivot + pose.displacement; }

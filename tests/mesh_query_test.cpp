@@ -1,0 +1,81 @@
+// A mesh's queries against brute force over all its triangles: the bins, the
+// bins' clearance (a query far from every triangle stops at once) and the
+// bounding-sphere skip must never lose a triangle within reach. On the meshed
+// drum of study 002 with lifters: a long thin shell, two flat caps and four
+// small prisms, with points inside, near the walls and outside.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "devices/devices.hpp"
+#include "walls/mesh_surface.hpp"
+
+namespace demix {
+namespace {
+
+// Distance from p to triangle abc, by the plane and the three edges (not the
+// Voronoi-region code the mesh uses).
+double distance_to_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 n = normalized(cross(b - a, c - a));
+  const Vec3 q = p - n * dot(p - a, n);  // p in the plane
+  const bool inside =
+      dot(cross(b - a, q - a), n) >= 0 && dot(cross(c - b, q - b), n) >= 0 && dot(cross(a - c, q - c), n) >= 0;
+  if (inside) return std::fabs(dot(p - a, n));
+  auto to_segment = [&](const Vec3& u, const Vec3& v) {
+    const double t = std::clamp(dot(p - u, v - u) / norm2(v - u), 0.0, 1.0);
+    return norm(p - (u + (v - u) * t));
+  };
+  return std::min({to_segment(a, b), to_segment(b, c), to_segment(c, a)});
+}
+
+TEST(MeshSurface, NearTrianglesAreEveryTriangleWithinReachOnADrum) {
+  devices::Drum drum;
+  drum.radius = 0.075;
+  drum.length = 0.06;
+  drum.lifters = 4;
+  drum.lifter_height = 0.006;
+  drum.lifter_width = 0.006;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::size_t found_total = 0, empty = 0;
+  for (const devices::DeviceWall& w : devices::walls(drum)) {
+    const MeshSurface mesh(w.mesh);
+    const auto& v = w.mesh.vertices;
+    for (int k = 0; k < 3000; ++k) {
+      // Half the points anywhere in and around the drum, half within a few
+      // millimetres of the shell's radius.
+      const double phi = 2 * M_PI * u(rng);
+      const double rho = k % 2 ? (drum.radius + 0.005) * std::sqrt(u(rng)) : drum.radius + 0.008 * (u(rng) - 0.8);
+      const Vec3 x{rho * std::cos(phi), (drum.length + 0.01) * (u(rng) - 0.5), rho * std::sin(phi)};
+      for (double r : {0.0005, 0.002, 0.008}) {
+        std::vector<std::int32_t> brute;
+        for (std::size_t t = 0; t < w.mesh.triangles.size(); ++t) {
+          const auto& tri = w.mesh.triangles[t];
+          // Clear of the threshold by far more than rounding, so both sides agree.
+          const double d = distance_to_triangle(x, v[tri[0]], v[tri[1]], v[tri[2]]);
+          if (std::fabs(d - r) < 1e-12) continue;
+          if (d < r) brute.push_back(static_cast<std::int32_t>(t));
+        }
+        std::vector<std::int32_t> near;
+        mesh.near_triangles(x, r, near);
+        std::erase_if(near, [&](std::int32_t t) {
+          const auto& tri = w.mesh.triangles[static_cast<std::size_t>(t)];
+          return std::fabs(distance_to_triangle(x, v[tri[0]], v[tri[1]], v[tri[2]]) - r) < 1e-12;
+        });
+        ASSERT_EQ(near, brute) << w.name << " at (" << x.x << ", " << x.y << ", " << x.z << "), r " << r;
+        EXPECT_EQ(mesh.near(x, r), !brute.empty()) << w.name;
+        found_total += brute.size();
+        empty += brute.empty();
+      }
+    }
+  }
+  // Both kinds of query were asked: many with triangles, many without.
+  EXPECT_GT(found_total, 5000u);
+  EXPECT_GT(empty, 10000u);
+}
+
+}  // namespace
+}  // namespace demix
