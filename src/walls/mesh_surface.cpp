@@ -113,6 +113,7 @@ void MeshSurface::prepare() {
     i1 = std::clamp(int(std::floor((b - origin) / cell_)), 0, n - 1);
   };
   std::vector<std::vector<std::int32_t>> bins(std::size_t(nx_) * ny_ * nz_);
+  first_bin_.resize(t.size());
   for (std::size_t k = 0; k < t.size(); ++k) {
     Vec3 a = v[t[k][0]], b = a;
     for (int c = 1; c < 3; ++c)
@@ -124,6 +125,7 @@ void MeshSurface::prepare() {
     cell_range(a.x, b.x, lo_.x, nx_, x0, x1);
     cell_range(a.y, b.y, lo_.y, ny_, y0, y1);
     cell_range(a.z, b.z, lo_.z, nz_, z0, z1);
+    first_bin_[k] = {x0, y0, z0};
     for (int z = z0; z <= z1; ++z)
       for (int y = y0; y <= y1; ++y)
         for (int x = x0; x <= x1; ++x) bins[(std::size_t(z) * ny_ + y) * nx_ + x].push_back(std::int32_t(k));
@@ -193,6 +195,11 @@ void MeshSurface::for_triangles_near(const Vec3& x, double r, F&& f) const {
     return;
   // Triangles whose bounding sphere the sphere cannot reach are skipped before
   // the closest-point test; a triangle met in several bins is visited once.
+  // A triangle listed in several of the bins is taken in one only: the first
+  // of its bins that the query's range holds (its lowest bin, clamped up to the
+  // range), which is in both boxes of bins. No duplicates to sort out then; the
+  // few triangles left are put in ascending order by insertion (a library sort
+  // of the duplicates was 2 % of the silo benchmark).
   thread_local std::vector<std::int32_t> seen;
   seen.clear();
   for (int z = z0; z <= z1; ++z)
@@ -201,13 +208,17 @@ void MeshSurface::for_triangles_near(const Vec3& x, double r, F&& f) const {
         const std::size_t c = (std::size_t(z) * ny_ + y) * nx_ + xx;
         for (std::int32_t k = bin_start_[c]; k < bin_start_[c + 1]; ++k) {
           const std::int32_t t = bin_tris_[k];
+          const auto& first = first_bin_[static_cast<std::size_t>(t)];
+          if (std::max(first[0], x0) != xx || std::max(first[1], y0) != y || std::max(first[2], z0) != z) continue;
           const double reach = r + reach_[t];
           if (norm2(x - centre_[t]) < reach * reach) seen.push_back(t);
         }
       }
-  if (x0 != x1 || y0 != y1 || z0 != z1) {
-    std::sort(seen.begin(), seen.end());
-    seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+  for (std::size_t a = 1; a < seen.size(); ++a) {
+    const std::int32_t t = seen[a];
+    std::size_t b = a;
+    for (; b > 0 && seen[b - 1] > t; --b) seen[b] = seen[b - 1];
+    seen[b] = t;
   }
   for (std::int32_t t : seen) f(t);
 }

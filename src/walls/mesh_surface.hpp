@@ -78,6 +78,7 @@ class MeshSurface {
   double cell_ = 1;
   int nx_ = 1, ny_ = 1, nz_ = 1;
   std::vector<std::int32_t> bin_start_, bin_tris_;
+  std::vector<std::array<std::int32_t, 3>> first_bin_;  // per triangle, the lowest bin that lists it
   // Per bin, how far at least any point in it is from the surface.
   std::vector<double> clearance_;
 };
