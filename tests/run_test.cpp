@@ -279,6 +279,10 @@ TEST_F(ScenarioRun, SummaryGivesTheTimeOfEachPartOfTheStep) {
   EXPECT_NEAR(share, 1.0, 1e-9);
   for (const char* part : {"integration", "pairs", "walls", "output"}) EXPECT_GT(t["seconds"][part].get<double>(), 0.0) << part;
   EXPECT_EQ(t["seconds"]["bodies"].get<double>(), 0.0) << "no bodies, no time for them";
+  // The list was built at least once, and the line says how often.
+  ASSERT_TRUE(t.contains("list_builds")) << t.dump(2);
+  EXPECT_GE(t["list_builds"].get<int>(), 1);
+  EXPECT_NE(out.find("; " + std::to_string(t["list_builds"].get<int>()) + " list builds"), std::string::npos) << out;
 }
 
 // Pouring at a mass rate: batches every `interval` of mass_rate * interval,

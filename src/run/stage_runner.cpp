@@ -202,7 +202,12 @@ std::string time_by_part_line(const nlohmann::json& j) {
 void StageRunner::summary(const std::string& status, const std::string& error) {
   nlohmann::json extra = extra_;
   extra["time_by_part"] = time_by_part(sim_.times(), report_.stages);
-  if (status == "ok") std::fprintf(stderr, "time by part: %s\n", time_by_part_line(extra["time_by_part"]).c_str());
+  // How often the lists were rebuilt, as LAMMPS's "Neighbor list builds":
+  // what the neighbour_lists part's time is made of.
+  extra["time_by_part"]["list_builds"] = sim_.neighbors().builds();
+  if (status == "ok")
+    std::fprintf(stderr, "time by part: %s; %llu list builds\n", time_by_part_line(extra["time_by_part"]).c_str(),
+                 static_cast<unsigned long long>(sim_.neighbors().builds()));
   // The stage under way, so that `demix analyze` can tell which stage the
   // frames after the last finished one belong to (stages run in order, but a
   // summary that does not say so is not trusted).
