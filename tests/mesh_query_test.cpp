@@ -7,10 +7,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <vector>
 
 #include "devices/devices.hpp"
+#include "sim/mesh_candidates.hpp"
 #include "walls/mesh_surface.hpp"
 
 namespace demix {
@@ -75,6 +77,59 @@ TEST(MeshSurface, NearTrianglesAreEveryTriangleWithinReachOnADrum) {
   // Both kinds of query were asked: many with triangles, many without.
   EXPECT_GT(found_total, 5000u);
   EXPECT_GT(empty, 10000u);
+}
+
+// A list build from the triangles (sim/mesh_candidates.hpp) gives what each
+// particle's own query gives: the same particles, ascending, the same
+// triangles, ascending, on one thread or two; on the drum's walls turned and
+// moved away from their own frame, with particles of two sizes all through
+// the drum and just outside it.
+TEST(MeshCandidates, TheListsAreThoseOfEachParticlesOwnQuery) {
+  devices::Drum drum;
+  drum.radius = 0.075;
+  drum.length = 0.06;
+  drum.lifters = 4;
+  drum.lifter_height = 0.006;
+  drum.lifter_width = 0.006;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  Particles p;
+  const Vec3 shift{0.01, -0.002, 0.003};
+  for (int k = 0; k < 6000; ++k) {
+    const double phi = 2 * M_PI * u(rng);
+    const double rho = k % 3 ? drum.radius * std::sqrt(u(rng)) : drum.radius + 0.006 * (u(rng) - 0.7);
+    const Vec3 x{rho * std::cos(phi), (drum.length + 0.006) * (u(rng) - 0.5), rho * std::sin(phi)};
+    p.add(k + 1, 0, k % 2 ? 0.001 : 0.0015, 2500, x + shift);
+  }
+  const double margin = 0.0004;
+  std::size_t listed = 0;
+  for (const devices::DeviceWall& dw : devices::walls(drum)) {
+    Wall wall;
+    wall.name = dw.name;
+    wall.mesh = std::make_shared<const MeshSurface>(dw.mesh);
+    wall.motion.axis = {0, 1, 0};
+    Pose pose;
+    pose.angle = 0.7;
+    pose.displacement = shift;
+    wall.set_pose(pose);
+    std::vector<std::int32_t> want_list, want_counts, want_tris;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const std::size_t found = wall.mesh->near_triangles(wall.to_local(p.x[i]), p.radius[i] + margin, want_tris);
+      if (found == 0) continue;
+      want_list.push_back(static_cast<std::int32_t>(i));
+      want_counts.push_back(static_cast<std::int32_t>(found));
+    }
+    for (int threads : {1, 2}) {
+      MeshCandidates search;
+      std::vector<std::int32_t> list, counts, tris;
+      search.find(wall, p, margin, threads, list, counts, tris);
+      EXPECT_EQ(list, want_list) << dw.name << ", threads " << threads;
+      EXPECT_EQ(counts, want_counts) << dw.name << ", threads " << threads;
+      EXPECT_EQ(tris, want_tris) << dw.name << ", threads " << threads;
+    }
+    listed += want_list.size();
+  }
+  EXPECT_GT(listed, 1500u);  // the walls have candidates to find
 }
 
 }  // namespace

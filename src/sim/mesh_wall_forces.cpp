@@ -10,42 +10,6 @@
 #include "sim/wall_contact.hpp"
 
 namespace demix {
-namespace {
-
-// The mesh's box in the world frame (the box of its frame's box's corners
-// mapped to the world), grown by `grow`: a sphere with its centre outside it
-// is farther than `grow` from every triangle. A list build maps only the
-// particles inside it into the wall's frame; of the drum benchmark's seven
-// meshes six are end caps and lifters a few millimetres thick, and mapping
-// every particle into each was a third of the meshes' list build.
-struct WorldBox {
-  Vec3 lo, hi;
-  bool contains(const Vec3& x) const {
-    return x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
-  }
-};
-
-WorldBox world_box(const Wall& wall, double grow) {
-  const Vec3 a = wall.mesh->lo(), b = wall.mesh->hi();
-  WorldBox box{wall.to_world(a), wall.to_world(a)};
-  for (int k = 1; k < 8; ++k) {
-    const Vec3 corner = wall.to_world({k & 1 ? b.x : a.x, k & 2 ? b.y : a.y, k & 4 ? b.z : a.z});
-    for (int d = 0; d < 3; ++d) {
-      box.lo[d] = std::min(box.lo[d], corner[d]);
-      box.hi[d] = std::max(box.hi[d], corner[d]);
-    }
-  }
-  // Rounding of the corners' and the particles' mappings, far below a
-  // nanometre in a device of metres.
-  const double slack = grow + 1e-9 * (1.0 + norm(b - a));
-  for (int d = 0; d < 3; ++d) {
-    box.lo[d] -= slack;
-    box.hi[d] += slack;
-  }
-  return box;
-}
-
-}  // namespace
 
 // Per candidate of a mesh wall, the triangles within its radius plus `margin`.
 // A candidate-list build makes the candidate list itself from all particles, with
@@ -70,36 +34,10 @@ void MeshWallForces::collect(std::size_t w, const Wall& wall, const Particles& p
     }
     return;
   }
-  // Chunks of particles on the threads, each with its own candidates and
-  // triangles, joined in chunk order: the lists of one thread's loop.
-  const std::size_t n = p.size();
-  const std::size_t chunks = threads > 1 && n > 4096 ? 4 * static_cast<std::size_t>(threads) : 1;
-  if (chunk_lists_.size() < chunks) chunk_lists_.resize(chunks);
-  const double largest = n > 0 ? *std::max_element(p.radius.begin(), p.radius.end()) : 0.0;
-  const WorldBox box = world_box(wall, largest + margin);
-  parallel_for(
-      threads, chunks,
-      [&](std::size_t c) {
-        ChunkLists& out = chunk_lists_[c];
-        out.list.clear();
-        out.counts.clear();
-        out.tris.clear();
-        for (std::size_t i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
-          if (p.shaped[i] || !box.contains(p.x[i])) continue;  // superquadrics: the shape path's
-          const std::size_t found = wall.mesh->near_triangles(wall.to_local(p.x[i]), p.radius[i] + margin, out.tris);
-          if (found == 0) continue;
-          out.list.push_back(static_cast<std::int32_t>(i));
-          out.counts.push_back(static_cast<std::int32_t>(found));
-        }
-      },
-      Schedule::Dynamic);
-  list.clear();
-  for (std::size_t c = 0; c < chunks; ++c) {
-    const ChunkLists& in = chunk_lists_[c];
-    list.insert(list.end(), in.list.begin(), in.list.end());
-    tris.insert(tris.end(), in.tris.begin(), in.tris.end());
-    for (std::int32_t k : in.counts) start.push_back(start.back() + k);
-  }
+  // From the triangles (mesh_candidates.hpp): the lists near_triangles would
+  // give each particle.
+  candidates_.find(wall, p, margin, threads, list, counts_, tris);
+  for (std::int32_t k : counts_) start.push_back(start.back() + k);
 }
 
 void MeshWallForces::append(std::size_t w, const Wall& wall, const Particles& p, double margin, std::size_t first_new,

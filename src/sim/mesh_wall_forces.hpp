@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "material/material_table.hpp"
+#include "sim/mesh_candidates.hpp"
 #include "sim/wall_slots.hpp"
 #include "state/particles.hpp"
 #include "walls/wall.hpp"
@@ -55,12 +56,9 @@ class MeshWallForces {
  private:
   // [wall]: per candidate (CSR over the wall's list), the triangles it can reach.
   std::vector<std::vector<std::int32_t>> tri_start_, tris_;
-  // A chunk of particles' share of a list build: its candidates, how many
-  // triangles each reaches, and those triangles.
-  struct ChunkLists {
-    std::vector<std::int32_t> list, counts, tris;
-  };
-  std::vector<ChunkLists> chunk_lists_;
+  // List builds, from the triangles; how many triangles each candidate reaches.
+  MeshCandidates candidates_;
+  std::vector<std::int32_t> counts_;
 };
 
 }  // namespace demix

@@ -178,21 +178,41 @@ void MeshSurface::prepare_clearance() {
                                  : std::max(0, steps[c] - 1) * cell_ * (1 - 1e-9);
 }
 
+// The queries' tests, one source for every way of asking them (the bins
+// below, and the triangle-driven list build of mesh_candidates.hpp), so that
+// each gives the same answers to the bit.
+bool MeshSurface::may_reach(const Vec3& x, double r) const {
+  for (int d = 0; d < 3; ++d)
+    if (x[d] + r < lo_[d] || x[d] - r > hi_[d]) return false;
+  if (clearance_.empty()) return true;
+  // A point outside the bins is at least as far from the surface as its
+  // nearest point inside them, which lies in the bin the clamped indices give.
+  auto idx = [&](double a, double origin, int n) {
+    return std::clamp(int(std::floor((a - origin) / cell_)), 0, n - 1);
+  };
+  return clearance_[(std::size_t(idx(x.z, lo_.z, nz_)) * ny_ + idx(x.y, lo_.y, ny_)) * nx_ + idx(x.x, lo_.x, nx_)] <= r;
+}
+
+bool MeshSurface::bound_reaches(std::int32_t t, const Vec3& x, double r) const {
+  const double reach = r + reach_[static_cast<std::size_t>(t)];
+  return norm2(x - centre_[static_cast<std::size_t>(t)]) < reach * reach;
+}
+
+bool MeshSurface::within(std::int32_t t, const Vec3& x, double r) const {
+  const auto& v = mesh_.vertices;
+  const auto& tri = mesh_.triangles[static_cast<std::size_t>(t)];
+  return norm2(x - closest_on_triangle(x, v[tri[0]], v[tri[1]], v[tri[2]]).point) < r * r;
+}
+
 template <class F>
 void MeshSurface::for_triangles_near(const Vec3& x, double r, F&& f) const {
-  for (int d = 0; d < 3; ++d)
-    if (x[d] + r < lo_[d] || x[d] - r > hi_[d]) return;
+  if (!may_reach(x, r)) return;
   auto idx = [&](double a, double origin, int n) {
     return std::clamp(int(std::floor((a - origin) / cell_)), 0, n - 1);
   };
   const int x0 = idx(x.x - r, lo_.x, nx_), x1 = idx(x.x + r, lo_.x, nx_);
   const int y0 = idx(x.y - r, lo_.y, ny_), y1 = idx(x.y + r, lo_.y, ny_);
   const int z0 = idx(x.z - r, lo_.z, nz_), z1 = idx(x.z + r, lo_.z, nz_);
-  // A point outside the bins is at least as far from the surface as its
-  // nearest point inside them, which lies in the bin the clamped indices give.
-  if (!clearance_.empty() &&
-      clearance_[(std::size_t(idx(x.z, lo_.z, nz_)) * ny_ + idx(x.y, lo_.y, ny_)) * nx_ + idx(x.x, lo_.x, nx_)] > r)
-    return;
   // Triangles whose bounding sphere the sphere cannot reach are skipped before
   // the closest-point test; a triangle met in several bins is visited once.
   // A triangle listed in several of the bins is taken in one only: the first
@@ -210,8 +230,7 @@ void MeshSurface::for_triangles_near(const Vec3& x, double r, F&& f) const {
           const std::int32_t t = bin_tris_[k];
           const auto& first = first_bin_[static_cast<std::size_t>(t)];
           if (std::max(first[0], x0) != xx || std::max(first[1], y0) != y || std::max(first[2], z0) != z) continue;
-          const double reach = r + reach_[t];
-          if (norm2(x - centre_[t]) < reach * reach) seen.push_back(t);
+          if (bound_reaches(t, x, r)) seen.push_back(t);
         }
       }
   for (std::size_t a = 1; a < seen.size(); ++a) {
@@ -237,10 +256,8 @@ bool MeshSurface::near(const Vec3& x, double r) const {
 
 std::size_t MeshSurface::near_triangles(const Vec3& x, double r, std::vector<std::int32_t>& out) const {
   const std::size_t before = out.size();
-  const auto& v = mesh_.vertices;
   for_triangles_near(x, r, [&](std::int32_t t) {
-    const auto& tri = mesh_.triangles[t];
-    if (norm2(x - closest_on_triangle(x, v[tri[0]], v[tri[1]], v[tri[2]]).point) < r * r) out.push_back(t);
+    if (within(t, x, r)) out.push_back(t);
   });
   return out.size() - before;
 }

@@ -58,6 +58,15 @@ class MeshSurface {
   bool near(const Vec3& x, double r) const;
   // Appends the triangles within r of x, in ascending order; returns how many.
   std::size_t near_triangles(const Vec3& x, double r, std::vector<std::int32_t>& out) const;
+  // near_triangles's tests one by one, for a caller that finds the pairs
+  // another way (sim/mesh_candidates.hpp): triangle t is near_triangles's
+  // answer for (x, r) exactly when may_reach(x, r), bound_reaches(t, x, r)
+  // and within(t, x, r). may_reach: x is within r of the mesh's box and of
+  // its bin's clearance; bound_reaches: of t's bounding sphere; within: of t.
+  bool may_reach(const Vec3& x, double r) const;
+  bool bound_reaches(std::int32_t t, const Vec3& x, double r) const;
+  bool within(std::int32_t t, const Vec3& x, double r) const;
+  std::size_t triangle_count() const { return mesh_.triangles.size(); }
 
  private:
   void prepare();
