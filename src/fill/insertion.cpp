@@ -50,9 +50,10 @@ std::string insertion_failure(const InsertSpec& spec, const Simulation& sim, std
                               double diameter, bool fits, long tries, long attempts, const std::vector<long>& by_wall) {
   const std::string head = fmt::format("insertion '{}': placed {} of {} particles, then", spec.name, placed, planned);
   if (!fits)
-    return fmt::format("{} the region is too small for a {:.4g} m sphere (every sphere lies wholly inside it); make "
-                       "it larger than the largest sphere",
-                       head, diameter);
+    return fmt::format(
+        "{} the region is too small for a {:.4g} m sphere (every sphere lies wholly inside it); make "
+        "it larger than the largest sphere",
+        head, diameter);
   long walls = 0;
   std::size_t worst = 0;
   for (std::size_t w = 0; w < by_wall.size(); ++w) {
@@ -62,19 +63,22 @@ std::string insertion_failure(const InsertSpec& spec, const Simulation& sim, std
   if (tries > 0 && walls >= 0.9 * static_cast<double>(tries)) {
     std::string also;
     for (std::size_t w = 0; w < by_wall.size(); ++w)
-      if (w != worst && by_wall[w] > 0) also += fmt::format("{}'{}'", also.empty() ? "; also " : ", ", sim.walls()[w].name);
-    return fmt::format("{} found no place for a {:.4g} m sphere: {:.0f}% of its {} tries touched a wall (wall '{}'{}), "
-                       "so walls exclude the region or most of it; move the region "
-                       "inside the container (a one-sided wall keeps particles on the side its normal points to)",
-                       head, diameter, 100.0 * static_cast<double>(walls) / static_cast<double>(tries), tries,
-                       sim.walls()[worst].name, also);
+      if (w != worst && by_wall[w] > 0)
+        also += fmt::format("{}'{}'", also.empty() ? "; also " : ", ", sim.walls()[w].name);
+    return fmt::format(
+        "{} found no place for a {:.4g} m sphere: {:.0f}% of its {} tries touched a wall (wall '{}'{}), "
+        "so walls exclude the region or most of it; move the region "
+        "inside the container (a one-sided wall keeps particles on the side its normal points to)",
+        head, diameter, 100.0 * static_cast<double>(walls) / static_cast<double>(tries), tries, sim.walls()[worst].name,
+        also);
   }
-  return fmt::format("{} found no free place for a {:.4g} m sphere in {} tries ('attempts' = {} per sphere; one that "
-                     "finds no place in those gets up to 100 times as many): the region is full for random "
-                     "sequential addition, which "
-                     "jams near a volume fraction of 0.3 to 0.35 in a container; raise 'attempts', ask for fewer "
-                     "particles or a larger region, or fill in several stages that settle in between",
-                     head, diameter, tries, attempts);
+  return fmt::format(
+      "{} found no free place for a {:.4g} m sphere in {} tries ('attempts' = {} per sphere; one that "
+      "finds no place in those gets up to 100 times as many): the region is full for random "
+      "sequential addition, which "
+      "jams near a volume fraction of 0.3 to 0.35 in a container; raise 'attempts', ask for fewer "
+      "particles or a larger region, or fill in several stages that settle in between",
+      head, diameter, tries, attempts);
 }
 
 }  // namespace
@@ -186,12 +190,22 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
     Vec3 x;
     double r;
   };
-  std::vector<std::vector<Placed>> cells(static_cast<std::size_t>(ncells));
+  // A pour's batch of a few spheres among a few nearby ones: one list, each
+  // try against all of it. The hash's cells (a vector per cell, made for
+  // every batch) cost more than that (the pour benchmark's insertion, a batch
+  // every step). Both find every overlap, so either gives the same places.
+  const bool few = double(plan.size()) * double(nearby.size() + plan.size()) <= 4096.0;
+  std::vector<Placed> listed;
+  std::vector<std::vector<Placed>> cells(few ? 0 : static_cast<std::size_t>(ncells));
   auto cell_of = [&](const Vec3& x, int out[3]) {
     for (int d = 0; d < 3; ++d) out[d] = std::clamp(static_cast<int>((x[d] - glo[d]) / cell), 0, dims[d] - 1);
   };
   auto index = [&](int a, int b, int c) { return (std::size_t(c) * dims[1] + b) * dims[0] + a; };
   auto add = [&](const Vec3& x, double r) {
+    if (few) {
+      listed.push_back({x, r});
+      return;
+    }
     int c[3];
     cell_of(x, c);
     cells[index(c[0], c[1], c[2])].push_back({x, r});
@@ -199,6 +213,13 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
   for (std::size_t i : nearby) add(p.x[i], p.radius[i]);
 
   auto free_of_particles = [&](const Vec3& x, double r) {
+    if (few) {
+      for (const Placed& q : listed) {
+        const double s = q.r + r;
+        if (norm2(q.x - x) < s * s) return false;
+      }
+      return true;
+    }
     int c[3];
     cell_of(x, c);
     for (int dz = -1; dz <= 1; ++dz)
@@ -290,8 +311,9 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
       ok = wall < 0;
     }
     if (!ok) {
-      if (all_or_error) throw RunError(insertion_failure(spec, sim, res.placed, plan.size(), q.diameter, fits, tries,
-                                                         attempts, by_wall));
+      if (all_or_error)
+        throw RunError(
+            insertion_failure(spec, sim, res.placed, plan.size(), q.diameter, fits, tries, attempts, by_wall));
       if (left_over) left_over->assign(plan.begin() + static_cast<std::ptrdiff_t>(k), plan.end());
       break;
     }

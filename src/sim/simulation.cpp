@@ -23,7 +23,8 @@ std::size_t Simulation::add_particle(int species, double radius, Vec3 x, Vec3 v,
   walls_.add_particle();
   // The list no longer covers the store (NeighborList::covers), so the next
   // step rebuilds it, unless particles_appended adds the new ones to it.
-  integrator_.particles_changed();
+  // A free sphere at the end: the integrator adds its quotients to the kept ones.
+  integrator_.particles_appended();
   body_integrator_.particles_changed();
   return slot;
 }
@@ -106,7 +107,6 @@ void Simulation::add_grain(int species, double d, Vec3 x, Quaternion q, Vec3 v, 
 // append): at every step with a batch the pour benchmark (bench/pour) rebuilt
 // the lists, and the rebuilds were three quarters of its run.
 void Simulation::particles_appended(std::size_t first_new) {
-  integrator_.particles_changed();
   body_integrator_.particles_changed();
   if (walls_.can_append() && nlist_.append(particles_, first_new)) {
     walls_.append_candidates(particles_, first_new, nlist_.skin());

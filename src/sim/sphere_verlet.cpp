@@ -84,17 +84,25 @@ void SphereVerlet::refresh(const Particles& p, double dt) {
   const std::size_t n = p.size();
   const double half = 0.5 * dt;
   if (!stale_ && half_ == half && lin_.size() == 3 * n) return;
+  // Spheres appended since: only theirs (a pour adds a batch every step, and
+  // all n quotients each time were 3 % of the pour benchmark).
+  bool keep = !stale_ && half_ == half && lin_.size() < 3 * n;
+  for (std::size_t i = lin_.size() / 3; keep && i < n; ++i) keep = p.body[i] < 0;
+  const std::size_t from = keep ? lin_.size() / 3 : 0;
   lin_.resize(3 * n);
   ang_.resize(3 * n);
-  free_blocks_.assign((n + kBlock - 1) / kBlock, 0);
-  bool all_free = true;
-  for (std::size_t i = 0; i < n; ++i) {
+  if (!keep)
+    free_blocks_.assign((n + kBlock - 1) / kBlock, 0);
+  else if (!free_blocks_.empty())
+    free_blocks_.resize((n + kBlock - 1) / kBlock, 0);
+  bool all_free = keep ? free_blocks_.empty() : true;
+  for (std::size_t i = from; i < n; ++i) {
     // A rigid body's particles move with their body (rigid_body_verlet.hpp):
     // zero factors leave them to it, and runs of them are skipped.
     const bool free = p.body[i] < 0;
     lin_[3 * i] = lin_[3 * i + 1] = lin_[3 * i + 2] = free ? half / p.mass[i] : 0.0;
     ang_[3 * i] = ang_[3 * i + 1] = ang_[3 * i + 2] = free ? half / p.inertia[i] : 0.0;
-    free_blocks_[i / kBlock] |= static_cast<char>(free);
+    if (!free_blocks_.empty()) free_blocks_[i / kBlock] |= static_cast<char>(free);
     all_free = all_free && free;
   }
   if (all_free) free_blocks_.clear();

@@ -30,6 +30,9 @@ class SphereVerlet {
   // Particles were added, removed, renumbered or loaded: the kept quotients
   // no longer match their slots.
   void particles_changed() { stale_ = true; }
+  // Free spheres were appended at the end of the store (an insertion): the
+  // kept quotients of the others still hold, and refresh adds theirs.
+  void particles_appended() {}
   // dt/2 over mass and over inertia, once per component, when stale or dt changed.
   void refresh(const Particles& p, double dt);
   // Half-kick with the forces of the last step, then drift, on `threads`
