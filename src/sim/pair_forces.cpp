@@ -45,6 +45,12 @@ void PairForces::cut_ranges(const NeighborList& nlist, std::size_t n, int ranges
   const auto& rs = nlist.row_start();
   constexpr double kRowCost = 4, kContactCost = 3;
   const std::uint8_t* touched = nlist.touching().data();
+  // Particles appended since (a pour's batch, NeighborList::append): the
+  // last range takes them until the next recomputation, which would otherwise
+  // scan every row at every step of a pour, alone on one thread.
+  if (bound_.size() == static_cast<std::size_t>(ranges) + 1 && bound_.back() < n && bound_builds_ == nlist.builds() &&
+      step % 50 != 0)
+    bound_.back() = n;
   if (bound_.size() != static_cast<std::size_t>(ranges) + 1 || bound_.back() != n || bound_builds_ != nlist.builds() ||
       step % 50 == 0) {
     bound_.assign(ranges + 1, n);
