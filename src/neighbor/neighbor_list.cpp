@@ -352,45 +352,63 @@ void NeighborList::build(const Particles& p, int threads) {
     rolling_.reserve(room);
     touching_.reserve(room);
   }
-  col_.resize(pairs.size());
-  tangential_.assign(pairs.size(), Vec3{});
-  rolling_.assign(pairs.size(), Vec3{});
-  // Carried pairs touched at the last step; the force loop clears the rest.
-  touching_.assign(pairs.size(), 0);
-  auto carry = [&](std::size_t k, const ContactHistory& h) {
-    set_history(k, h);
-    touching_[k] = 1;
-  };
+  const std::size_t total = pairs.size();
+  if (total > first_.capacity()) first_.reserve(total + total / 4);
+  // Sized without filling: the rows below write every element.
+  col_.resize(total);
+  tangential_.resize(total);
+  rolling_.resize(total);
+  touching_.resize(total);
+  first_.resize(total);
+  for (std::uint64_t key : pairs) ++row_start_[(key >> 32) + 1];
+  for (std::size_t i = 1; i <= n; ++i) row_start_[i] += row_start_[i - 1];
   // Rows of the last build: its particles are these (no renumbering since,
   // or it would have gone through remap), and perhaps more appended.
   const std::size_t old_rows = from_pending || old_row_start_.empty() ? 0 : std::min(n, old_row_start_.size() - 1);
-  std::size_t c = 0;
-  std::size_t row = n;
-  std::int32_t at = 0, row_end = 0;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const std::uint64_t key = pairs[k];
-    const std::size_t i = static_cast<std::size_t>(key >> 32);
-    const std::int32_t j = static_cast<std::int32_t>(key & 0xffffffffu);
-    ++row_start_[i + 1];
-    col_[k] = j;
-    if (from_pending) {  // both sequences are sorted by key
-      while (c < carried.size() && carried[c].key < key) ++c;
-      if (c < carried.size() && carried[c].key == key) carry(k, carried[c].h);
-    } else if (i < old_rows) {  // both rows are sorted by column
-      if (i != row) {
-        row = i;
-        at = old_row_start_[i];
-        row_end = old_row_start_[i + 1];
-      }
-      while (at < row_end && old_col_[at] < j) ++at;
-      if (at < row_end && old_col_[at] == j) {
-        const ContactHistory h{old_tangential_[at], old_rolling_[at]};
-        if (!(h.tangential == Vec3{} && h.rolling == Vec3{})) carry(k, h);
+  // The rows in chunks on the threads (each row's pairs and histories are its
+  // own): on one thread this loop left the other idle at every rebuild.
+  const std::size_t chunks = threads > 1 && total > 20000 ? 4 * static_cast<std::size_t>(threads) : 1;
+  parallel_for(threads, chunks, [&](std::size_t chunk) {
+    const std::size_t r0 = n * chunk / chunks, r1 = n * (chunk + 1) / chunks;
+    const auto k0 = static_cast<std::size_t>(row_start_[r0]), k1 = static_cast<std::size_t>(row_start_[r1]);
+    // Carried pairs touched at the last step; the force loop clears the rest.
+    auto carry = [&](std::size_t k, const ContactHistory& h) {
+      set_history(k, h);
+      touching_[k] = 1;
+    };
+    std::size_t c = 0;
+    if (from_pending && k0 < k1)  // both sequences are sorted by key
+      c = static_cast<std::size_t>(std::lower_bound(carried.begin(), carried.end(), pairs[k0],
+                                                    [](const Carried& q, std::uint64_t key) { return q.key < key; }) -
+                                   carried.begin());
+    std::size_t row = n;
+    std::int32_t at = 0, row_end = 0;
+    for (std::size_t k = k0; k < k1; ++k) {
+      const std::uint64_t key = pairs[k];
+      const std::size_t i = static_cast<std::size_t>(key >> 32);
+      const std::int32_t j = static_cast<std::int32_t>(key & 0xffffffffu);
+      col_[k] = j;
+      first_[k] = static_cast<std::int32_t>(i);
+      tangential_[k] = Vec3{};
+      rolling_[k] = Vec3{};
+      touching_[k] = 0;
+      if (from_pending) {
+        while (c < carried.size() && carried[c].key < key) ++c;
+        if (c < carried.size() && carried[c].key == key) carry(k, carried[c].h);
+      } else if (i < old_rows) {  // both rows are sorted by column
+        if (i != row) {
+          row = i;
+          at = old_row_start_[i];
+          row_end = old_row_start_[i + 1];
+        }
+        while (at < row_end && old_col_[at] < j) ++at;
+        if (at < row_end && old_col_[at] == j) {
+          const ContactHistory h{old_tangential_[at], old_rolling_[at]};
+          if (!(h.tangential == Vec3{} && h.rolling == Vec3{})) carry(k, h);
+        }
       }
     }
-  }
-  for (std::size_t i = 1; i <= n; ++i) row_start_[i] += row_start_[i - 1];
-  fill_first();
+  });
 }
 
 // The pairs of particles first_new .. n-1, appended at the end of the store

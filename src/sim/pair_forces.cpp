@@ -24,11 +24,12 @@
 // Within a range, the touching pairs are staged in a PairBatch in sweep order
 // and their contact law evaluated on SIMD lanes (pair_batch.hpp); the results
 // are then added in that same order.
+#include "sim/pair_forces.hpp"
+
 #include <algorithm>
 
 #include "core/parallel.hpp"
 #include "sim/pair_batch.hpp"
-#include "sim/pair_forces.hpp"
 
 namespace demix {
 
@@ -179,8 +180,7 @@ void PairForces::compute(Particles& p, const MaterialTable& materials, NeighborL
     apply(staged);
     contacts[t] = count;
     max_ratio[t] = batch.max_overlap_ratio();
-    if (ranges > 1)
-      balance_.record_since(static_cast<int>(t), start);
+    if (ranges > 1) balance_.record_since(static_cast<int>(t), start);
   });
   for (int t = ranges - 1; t-- > 0;)
     for (const Parked& q : parked_[t]) {
