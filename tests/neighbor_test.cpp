@@ -412,6 +412,43 @@ TEST(NeighborList, RemapAfterCompactionKeepsHistoriesOfSurvivingPairs) {
   EXPECT_GT(kept, 500u);
 }
 
+// Two renumberings before one build (particles leave, then the store is
+// reordered along space in the same step): the histories follow both, and a
+// pair whose members swap order carries its history negated.
+TEST(NeighborList, TwoRemapsBeforeABuildKeepTheHistoriesOfBoth) {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(0, 1);
+  Particles p = random_particles(1200, {}, 1.0, 3.0, 0.35, rng);
+  const double skin = 0.3;
+  NeighborList nl(skin);
+  nl.build(p);
+  // Tagged by the ids, which ascend with the slots here.
+  const auto& rs0 = nl.row_start();
+  for (std::size_t i = 0; i + 1 < rs0.size(); ++i)
+    for (std::int32_t k = rs0[i]; k < rs0[i + 1]; ++k) nl.set_history(k, tag(int(p.id[i]), int(p.id[nl.col()[k]])));
+  std::vector<char> keep(p.size());
+  for (auto& k : keep) k = u(rng) > 0.25;
+  nl.remap(p.compact(keep));
+  std::vector<std::int64_t> order(p.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<std::int64_t>(order.size() - 1 - k);
+  std::swap(order[10], order[500]);
+  nl.remap(p.permute(order));
+  nl.build(p);
+  EXPECT_EQ(list_pairs(nl), brute(p, skin));
+  std::size_t flipped = 0;
+  const auto& rs = nl.row_start();
+  for (std::size_t i = 0; i + 1 < rs.size(); ++i)
+    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
+      const std::int64_t a = p.id[i], b = p.id[nl.col()[k]];
+      const ContactHistory t = a < b ? tag(int(a), int(b)) : tag(int(b), int(a));
+      const double sign = a < b ? 1.0 : -1.0;
+      flipped += a > b;
+      const ContactHistory h = nl.history(k);
+      EXPECT_TRUE(h.tangential == t.tangential * sign && h.rolling == t.rolling * sign) << "ids " << a << "," << b;
+    }
+  EXPECT_GT(flipped, 500u);
+}
+
 // The same bookkeeping inside a running simulation: a sphere leaving the
 // domain mid-way through an oblique frictional collision of two others (and
 // while a fourth sits on a tilted floor with a loaded friction spring)

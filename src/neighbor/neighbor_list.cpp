@@ -92,7 +92,28 @@ std::vector<NeighborList::Carried> NeighborList::extract(const std::vector<std::
 }
 
 void NeighborList::remap(const std::vector<std::int64_t>& old_to_new) {
-  pending_ = extract(old_to_new);
+  if (has_pending_) {
+    // A second renumbering before the next build (a removal, then a reorder
+    // in the same step): the rows are still under the numbers of before the
+    // first, the pending histories under the first's; they follow this one.
+    std::vector<Carried> kept;
+    kept.reserve(pending_.size());
+    for (Carried q : pending_) {
+      std::int64_t a = old_to_new[static_cast<std::size_t>(q.key >> 32)];
+      std::int64_t b = old_to_new[static_cast<std::size_t>(q.key & 0xffffffffu)];
+      if (a < 0 || b < 0) continue;
+      if (a > b) {  // as in extract: the history is the first member's
+        std::swap(a, b);
+        q.h = {-q.h.tangential, -q.h.rolling};
+      }
+      q.key = pair_key(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b));
+      kept.push_back(q);
+    }
+    std::sort(kept.begin(), kept.end(), [](const Carried& l, const Carried& r) { return l.key < r.key; });
+    pending_ = std::move(kept);
+  } else {
+    pending_ = extract(old_to_new);
+  }
   has_pending_ = true;
   valid_ = false;
 }

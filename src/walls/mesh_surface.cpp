@@ -201,11 +201,6 @@ bool MeshSurface::bound_reaches(std::int32_t t, const Vec3& x, double r) const {
 bool MeshSurface::within(std::int32_t t, const Vec3& x, double r) const {
   const auto& v = mesh_.vertices;
   const auto& tri = mesh_.triangles[static_cast<std::size_t>(t)];
-  // A point farther than r from the triangle's plane is farther than r from
-  // the triangle: one dot product instead of the closest point. With a part
-  // in 1e9 to spare, so that no rounding of the two measures can make this
-  // reject a triangle the closest point accepts.
-  if (std::fabs(dot(x - v[tri[0]], normal_[static_cast<std::size_t>(t)])) > r * (1 + 1e-9)) return false;
   return norm2(x - closest_on_triangle(x, v[tri[0]], v[tri[1]], v[tri[2]]).point) < r * r;
 }
 
