@@ -33,13 +33,19 @@ double distance_to_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const V
   return std::min({to_segment(a, b), to_segment(b, c), to_segment(c, a)});
 }
 
-TEST(MeshSurface, NearTrianglesAreEveryTriangleWithinReachOnADrum) {
+// The drum of the drum benchmark (bench/drum): a shell, two caps, four lifters.
+devices::Drum benchmark_drum() {
   devices::Drum drum;
   drum.radius = 0.075;
   drum.length = 0.06;
   drum.lifters = 4;
   drum.lifter_height = 0.006;
   drum.lifter_width = 0.006;
+  return drum;
+}
+
+TEST(MeshSurface, NearTrianglesAreEveryTriangleWithinReachOnADrum) {
+  const devices::Drum drum = benchmark_drum();
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(0, 1);
   std::size_t found_total = 0, empty = 0;
@@ -85,12 +91,7 @@ TEST(MeshSurface, NearTrianglesAreEveryTriangleWithinReachOnADrum) {
 // moved away from their own frame, with particles of two sizes all through
 // the drum and just outside it.
 TEST(MeshCandidates, TheListsAreThoseOfEachParticlesOwnQuery) {
-  devices::Drum drum;
-  drum.radius = 0.075;
-  drum.length = 0.06;
-  drum.lifters = 4;
-  drum.lifter_height = 0.006;
-  drum.lifter_width = 0.006;
+  const devices::Drum drum = benchmark_drum();
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0, 1);
   Particles p;

@@ -177,6 +177,38 @@ void tag_pairs_by_id(NeighborList& nl, const Particles& p) {
     }
 }
 
+// Every listed pair's history set to tag(i, j) of its slots.
+void tag_by_slot(NeighborList& nl) {
+  const auto& rs = nl.row_start();
+  for (std::size_t i = 0; i + 1 < rs.size(); ++i)
+    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) nl.set_history(k, tag(int(i), nl.col()[k]));
+}
+
+// After a rebuild: each pair listed before (by slots) kept its tag and is
+// touching, each new one starts fresh. Returns the kept pairs and the new
+// pairs with a member at or beyond fresh_from.
+std::pair<std::size_t, std::size_t> expect_carried_by_slot(const NeighborList& nl, const PairSet& before,
+                                                           int fresh_from = 0) {
+  std::size_t kept = 0, fresh = 0;
+  const auto& rs = nl.row_start();
+  for (std::size_t i = 0; i + 1 < rs.size(); ++i)
+    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
+      const int j = nl.col()[k];
+      const ContactHistory h = nl.history(k);
+      if (before.count({int(i), j})) {
+        const ContactHistory t = tag(int(i), j);
+        EXPECT_TRUE(h.tangential == t.tangential && h.rolling == t.rolling) << i << "," << j;
+        EXPECT_EQ(nl.touching()[k], 1) << i << "," << j;
+        ++kept;
+      } else {
+        EXPECT_TRUE(h.tangential == Vec3{} && h.rolling == Vec3{}) << "new pair " << i << "," << j;
+        EXPECT_EQ(nl.touching()[k], 0) << i << "," << j;
+        fresh += j >= fresh_from;
+      }
+    }
+  return {kept, fresh};
+}
+
 // Pair k of row i still carries the tag of tag_pairs_by_id.
 void expect_id_tag(const NeighborList& nl, const Particles& p, std::size_t i, std::int32_t k) {
   const std::int64_t a = p.id[i], b = p.id[nl.col()[k]];
@@ -193,31 +225,13 @@ TEST(NeighborList, HistoryOfSurvivingPairsIsCarriedAcrossRebuilds) {
   NeighborList nl(skin);
   nl.build(p);
   // Tag every listed pair with a history naming it.
-  {
-    const auto& rs = nl.row_start();
-    for (std::size_t i = 0; i + 1 < rs.size(); ++i)
-      for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) nl.set_history(k, tag(int(i), nl.col()[k]));
-  }
+  tag_by_slot(nl);
   const PairSet before = list_pairs(nl);
   // Move particles (some pairs leave the list, others join) and rebuild.
   for (std::size_t i = 0; i < p.size(); ++i) p.x[i] += Vec3{gauss(rng), gauss(rng), gauss(rng)} * 0.6;
   nl.build(p);
   EXPECT_EQ(list_pairs(nl), brute(p, skin));
-  std::size_t kept = 0, fresh = 0;
-  const auto& rs = nl.row_start();
-  for (std::size_t i = 0; i + 1 < rs.size(); ++i)
-    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
-      const int j = nl.col()[k];
-      const ContactHistory h = nl.history(k);
-      if (before.count({int(i), j})) {
-        const ContactHistory t = tag(int(i), j);
-        EXPECT_TRUE(h.tangential == t.tangential && h.rolling == t.rolling) << i << "," << j;
-        ++kept;
-      } else {
-        EXPECT_TRUE(h.tangential == Vec3{} && h.rolling == Vec3{}) << "new pair " << i << "," << j;
-        ++fresh;
-      }
-    }
+  const auto [kept, fresh] = expect_carried_by_slot(nl, before);
   EXPECT_GT(kept, 1000u);
   EXPECT_GT(fresh, 20u);
 
@@ -248,9 +262,7 @@ TEST(NeighborList, RebuildAfterParticlesWereAddedKeepsTheOldPairsHistories) {
   const double skin = 0.5;
   NeighborList nl(skin);
   nl.build(p);
-  const auto& rs0 = nl.row_start();
-  for (std::size_t i = 0; i + 1 < rs0.size(); ++i)
-    for (std::int32_t k = rs0[i]; k < rs0[i + 1]; ++k) nl.set_history(k, tag(int(i), nl.col()[k]));
+  tag_by_slot(nl);
   const PairSet before = list_pairs(nl);
   double side = 0;
   for (const Vec3& x : p.x) side = std::max({side, x.x, x.y, x.z});
@@ -258,23 +270,7 @@ TEST(NeighborList, RebuildAfterParticlesWereAddedKeepsTheOldPairsHistories) {
   nl.build(p);
   expect_well_formed(nl, p.size());
   EXPECT_EQ(list_pairs(nl), brute(p, skin));
-  std::size_t kept = 0, fresh = 0;
-  const auto& rs = nl.row_start();
-  for (std::size_t i = 0; i + 1 < rs.size(); ++i)
-    for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) {
-      const int j = nl.col()[k];
-      const ContactHistory h = nl.history(k);
-      if (before.count({int(i), j})) {
-        const ContactHistory t = tag(int(i), j);
-        EXPECT_TRUE(h.tangential == t.tangential && h.rolling == t.rolling) << i << "," << j;
-        EXPECT_EQ(nl.touching()[k], 1) << i << "," << j;
-        ++kept;
-      } else {
-        EXPECT_TRUE(h.tangential == Vec3{} && h.rolling == Vec3{}) << "new pair " << i << "," << j;
-        EXPECT_EQ(nl.touching()[k], 0) << i << "," << j;
-        fresh += j >= 1500;
-      }
-    }
+  const auto [kept, fresh] = expect_carried_by_slot(nl, before, 1500);
   EXPECT_EQ(kept, before.size());
   EXPECT_GT(fresh, 300u);
 }
