@@ -15,11 +15,14 @@ namespace {
 
 // Three species whose own pairs use different laws, so that batches mix the
 // Hertz and linear laws and all three rolling models across their lanes.
-Simulation mixed_packing(int threads) {
+// With `twins`, b is a second species of a's material with a's pair inputs,
+// so that the pairs a-a, a-b and b-b share one law (MaterialTable::law_id)
+// and most groups broadcast it though their species differ.
+Simulation mixed_packing(int threads, bool twins = false) {
   Simulation sim;
   MaterialTable& m = sim.materials();
   m.add_species({"a", 2500, 1e7, 0.25});
-  m.add_species({"b", 1500, 5e6, 0.3});
+  m.add_species(twins ? Species{"b", 2500, 1e7, 0.25} : Species{"b", 1500, 5e6, 0.3});
   m.add_species({"c", 4000, 2e7, 0.2});
   PairInput epsd;
   epsd.rolling = RollingLaw::Epsd;
@@ -29,7 +32,12 @@ Simulation mixed_packing(int threads) {
   constant.rolling = RollingLaw::ConstantTorque;
   constant.rolling_friction = 0.05;
   constant.friction = 0.3;
-  m.set_pair(1, 1, constant);
+  if (twins) {
+    m.set_pair(0, 1, epsd);
+    m.set_pair(1, 1, epsd);
+  } else {
+    m.set_pair(1, 1, constant);
+  }
   PairInput linear;
   linear.law = NormalLaw::Linear;
   linear.collision_time = 2e-4;
@@ -65,9 +73,9 @@ Simulation mixed_packing(int threads) {
   return sim;
 }
 
-TEST(PairBatch, SameBitsAsTheOneContactPath) {
-  for (int threads : {1, 2}) {
-    Simulation sim = mixed_packing(threads);
+void expect_one_contact_bits(int threads, bool twins) {
+  {
+    Simulation sim = mixed_packing(threads, twins);
     sim.compute_forces();  // the list is built: the next call keeps the particle order
     const Particles& p = sim.particles();
     const NeighborList& list = sim.neighbors();
@@ -103,6 +111,23 @@ TEST(PairBatch, SameBitsAsTheOneContactPath) {
       ASSERT_EQ(std::memcmp(&h, &hist[k], sizeof(ContactHistory)), 0) << "pair " << k;
     }
   }
+}
+
+TEST(PairBatch, SameBitsAsTheOneContactPath) {
+  for (int threads : {1, 2}) expect_one_contact_bits(threads, false);
+}
+
+TEST(PairBatch, SpeciesOfOneMaterialShareTheirLawAndKeepTheOneContactBits) {
+  Simulation sim = mixed_packing(1, true);
+  const MaterialTable& m = sim.materials();
+  EXPECT_EQ(m.law_count(), 3) << "a-a = a-b = b-b, a-c = b-c, c-c";
+  EXPECT_EQ(m.law_id(0, 1), m.law_id(0, 0));
+  EXPECT_EQ(m.law_id(1, 1), m.law_id(0, 0));
+  EXPECT_EQ(m.law_id(1, 2), m.law_id(0, 2));
+  EXPECT_NE(m.law_id(2, 2), m.law_id(0, 0));
+  EXPECT_NE(m.law_id(0, 2), m.law_id(0, 0));
+  EXPECT_EQ(&m.pair(1, 0), &m.pair(0, 0)) << "one shared object";
+  for (int threads : {1, 2}) expect_one_contact_bits(threads, true);
 }
 
 }  // namespace

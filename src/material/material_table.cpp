@@ -1,19 +1,22 @@
 #include "material/material_table.hpp"
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <stdexcept>
 
 namespace demix {
 
-const char* to_string(NormalLaw law) {
-  return law == NormalLaw::HertzMindlin ? "hertz_mindlin" : "linear";
-}
+const char* to_string(NormalLaw law) { return law == NormalLaw::HertzMindlin ? "hertz_mindlin" : "linear"; }
 const char* to_string(RollingLaw law) {
   switch (law) {
-    case RollingLaw::None: return "none";
-    case RollingLaw::ConstantTorque: return "constant_torque";
-    case RollingLaw::Epsd: return "epsd";
+    case RollingLaw::None:
+      return "none";
+    case RollingLaw::ConstantTorque:
+      return "constant_torque";
+    case RollingLaw::Epsd:
+      return "epsd";
   }
   return "?";
 }
@@ -62,13 +65,30 @@ double rayleigh_time(double radius, const Species& s) {
   return std::numbers::pi * radius * std::sqrt(s.density / g) / (0.1631 * s.poisson_ratio + 0.8766);
 }
 
+namespace {
+
+// The same to the bit (not ==, which takes -0 for 0): a shared law must give
+// every contact the numbers its own would have.
+bool same_bits(const PairParams& a, const PairParams& b) {
+  auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  return a.law == b.law && a.rolling == b.rolling && bits(a.e_star) == bits(b.e_star) &&
+         bits(a.g_star) == bits(b.g_star) && bits(a.beta) == bits(b.beta) && bits(a.friction) == bits(b.friction) &&
+         bits(a.rolling_friction) == bits(b.rolling_friction) && bits(a.rolling_damping) == bits(b.rolling_damping) &&
+         bits(a.stiffness) == bits(b.stiffness) && bits(a.collision_time) == bits(b.collision_time) &&
+         bits(a.kt_ratio) == bits(b.kt_ratio) && bits(a.log_e) == bits(b.log_e) &&
+         bits(a.gt_over_gn) == bits(b.gt_over_gn);
+}
+
+}  // namespace
+
 void MaterialTable::finalize() {
   const int n = count();
-  params_.assign(n * n, PairParams{});
+  laws_.clear();
+  law_id_.assign(n * n, 0);
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b) {
       const PairInput& in = input(a, b);
-      PairParams& p = params_[a * n + b];
+      PairParams p;
       p.law = in.law;
       p.rolling = in.rolling;
       p.e_star = effective_youngs(species_[a], species_[b]);
@@ -83,6 +103,10 @@ void MaterialTable::finalize() {
       p.collision_time = in.collision_time;
       p.kt_ratio = in.tangential_stiffness_ratio;
       p.gt_over_gn = std::sqrt(4 * p.g_star / p.e_star);
+      int id = 0;
+      while (id < law_count() && !same_bits(laws_[id], p)) ++id;
+      if (id == law_count()) laws_.push_back(p);
+      law_id_[a * n + b] = id;
     }
 }
 

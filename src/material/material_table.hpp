@@ -26,14 +26,14 @@ const char* to_string(RollingLaw law);
 struct PairInput {
   NormalLaw law = NormalLaw::HertzMindlin;
   double restitution = 0.5;
-  double friction = 0.5;          // sliding (Coulomb) coefficient mu_s
+  double friction = 0.5;  // sliding (Coulomb) coefficient mu_s
   RollingLaw rolling = RollingLaw::None;
   double rolling_friction = 0.0;  // mu_r
   double rolling_damping = 0.3;   // eta_r of Ai et al. (2011) model C
   // Linear law only: a stiffness, or a collision time from which each contact
   // derives its stiffness from its own effective mass.
-  double stiffness = 0;       // N/m
-  double collision_time = 0;  // s
+  double stiffness = 0;                           // N/m
+  double collision_time = 0;                      // s
   double tangential_stiffness_ratio = 2.0 / 7.0;  // k_t / k_n
 };
 
@@ -63,7 +63,14 @@ class MaterialTable {
   // Resolve inputs into PairParams for all pairs; call after the last change.
   void finalize();
 
-  const PairParams& pair(int a, int b) const { return params_[a * count() + b]; }
+  // Pairs of species whose parameters are the same to the bit share one law
+  // (a bidisperse mixture of one material: every particle pair), so that the
+  // contact loops can broadcast it to a whole SIMD group without gathering
+  // (pair_batch.hpp, wall_batch.hpp). pair() returns that shared object.
+  const PairParams& pair(int a, int b) const { return laws_[law_id_[a * count() + b]]; }
+  int law_id(int a, int b) const { return law_id_[a * count() + b]; }
+  const PairParams& law(int id) const { return laws_[id]; }
+  int law_count() const { return static_cast<int>(laws_.size()); }
   const PairInput& input(int a, int b) const;
 
  private:
@@ -71,7 +78,8 @@ class MaterialTable {
   PairInput default_;
   std::vector<int> has_input_;
   std::vector<PairInput> inputs_;
-  std::vector<PairParams> params_;
+  std::vector<PairParams> laws_;  // the distinct laws
+  std::vector<int> law_id_;       // species pair a * count() + b -> its law in laws_
 };
 
 // Effective moduli of two bodies in contact (Johnson 1985; as used by EDEM and

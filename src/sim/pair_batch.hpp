@@ -27,9 +27,10 @@ class PairBatch {
   // The history arrays are the neighbour list's, indexed by pair.
   PairBatch(const Particles& p, const MaterialTable& materials, Vec3* tangential, Vec3* rolling, double history_dt)
       : p_(p), materials_(materials), tangential_(tangential), rolling_(rolling), dt_(history_dt) {
-    // One species: every contact has the same law, broadcast once here rather
-    // than looked up for each group (that lookup was 2.5 % of a dense-bed run).
-    if (materials.count() == 1) one_law_ = lane_law(materials.pair(0, 0));
+    // One law for every pair of species (one species, or several of one
+    // material): broadcast once here rather than looked up for each group
+    // (that lookup was 2.5 % of a dense-bed run).
+    if (materials.law_count() == 1) one_law_ = lane_law(materials.law(0));
   }
 
   // The staging slots, filled by the caller (i, j and the pair's index k into
@@ -87,9 +88,9 @@ class PairBatch {
   // trips GCC 12's -Wuninitialized. Same instructions.)
   struct Window {
     std::size_t base;
-    __m512i slot;                 // lane l's slot - base, 0 .. 7
-    __m512i px, py, pz;           // its x, y, z among the 24 doubles of eight vectors
-    __mmask8 hx, hy, hz;          // lanes whose double lies in the third eight
+    __m512i slot;         // lane l's slot - base, 0 .. 7
+    __m512i px, py, pz;   // its x, y, z among the 24 doubles of eight vectors
+    __mmask8 hx, hy, hz;  // lanes whose double lies in the third eight
   };
   bool first_members_window(std::size_t c, Window& w) const {
     const std::int32_t top = i_[c], bottom = i_[c + kLanes - 1];
@@ -122,15 +123,31 @@ class PairBatch {
   }
 #endif
 
-  LawParams<Lanes> law_lanes(std::size_t c) const {
+  // The group's laws: the last one broadcast when every lane has it (in a
+  // mixture of several materials most groups are of one pair of species),
+  // else gathered lane by lane.
+  const LawParams<Lanes>& law_lanes(std::size_t c) {
+    int id[kLanes];
+    bool same = true;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      id[l] = materials_.law_id(p_.species[i_[c + l]], p_.species[j_[c + l]]);
+      same = same && id[l] == id[0];
+    }
+    if (same) {
+      if (id[0] != last_law_id_) {
+        last_law_ = lane_law(materials_.law(id[0]));
+        last_law_id_ = id[0];
+      }
+      return last_law_;
+    }
     const PairParams* pp[kLanes];
-    for (std::size_t l = 0; l < kLanes; ++l) pp[l] = &materials_.pair(p_.species[i_[c + l]], p_.species[j_[c + l]]);
-    return lane_law(pp);
+    for (std::size_t l = 0; l < kLanes; ++l) pp[l] = &materials_.law(id[l]);
+    mixed_law_ = lane_law(pp);
+    return mixed_law_;
   }
 
   void evaluate_group(std::size_t c) {
-    LawParams<Lanes> looked_up;
-    const LawParams<Lanes>& law = one_law_ ? *one_law_ : (looked_up = law_lanes(c));
+    const LawParams<Lanes>& law = one_law_ ? *one_law_ : law_lanes(c);
     PairBodies<Lanes> b;
     Vec3T<Lanes> xi;
 #if defined(__AVX512F__)
@@ -172,8 +189,11 @@ class PairBatch {
     const ContactResultT<Lanes> r = evaluate_contact(law, g, h, dt_);
 
     const std::size_t valid = std::min(kLanes, count_ - c);  // padded lanes write nothing
-    scatter_lanes(h.tangential, [&](std::size_t l) { return &tangential_[k_[c + l]]; }, valid);
-    if (rolling) scatter_lanes(h.rolling, [&](std::size_t l) { return &rolling_[k_[c + l]]; }, valid);
+    scatter_lanes(
+        h.tangential, [&](std::size_t l) { return &tangential_[k_[c + l]]; }, valid);
+    if (rolling)
+      scatter_lanes(
+          h.rolling, [&](std::size_t l) { return &rolling_[k_[c + l]]; }, valid);
     out_.store(c, r, g.overlap, smaller_radius);
   }
 
@@ -183,6 +203,8 @@ class PairBatch {
   Vec3* rolling_;
   double dt_;
   std::optional<LawParams<Lanes>> one_law_;  // set when every contact has the same law
+  LawParams<Lanes> last_law_, mixed_law_;    // law_lanes' broadcast law and gathered laws
+  int last_law_id_ = -1;
   std::size_t count_ = 0;
   // One slot more than the capacity: the caller writes a candidate before it
   // knows whether it counts.

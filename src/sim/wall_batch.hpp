@@ -28,10 +28,18 @@ class WallBatch {
   // staged each with its own history (a mesh wall's slots, stage_own).
   WallBatch(const Particles& p, const MaterialTable& materials, int wall_species, Vec3 wall_omega,
             ContactHistory* history, double history_dt)
-      : p_(p), materials_(materials), wall_species_(wall_species), wall_omega_(wall_omega), hist_(history),
+      : p_(p),
+        materials_(materials),
+        wall_species_(wall_species),
+        wall_omega_(wall_omega),
+        hist_(history),
         dt_(history_dt) {
-    // One species: one law, broadcast once (as in PairBatch).
-    if (materials.count() == 1) one_law_ = lane_law(materials.pair(0, wall_species));
+    // One law for every particle species against this wall: broadcast once
+    // (as in PairBatch).
+    bool one = true;
+    for (int s = 1; s < materials.count(); ++s)
+      one = one && materials.law_id(s, wall_species) == materials.law_id(0, wall_species);
+    if (one) one_law_ = lane_law(materials.pair(0, wall_species));
   }
 
   bool full() const { return count_ == kCapacity; }
@@ -112,15 +120,29 @@ class WallBatch {
     return gather_lanes([&](std::size_t l) { return &a[i_[c + l]]; });
   }
 
-  LawParams<Lanes> law_lanes(std::size_t c) const {
+  // The group's laws, as PairBatch::law_lanes.
+  const LawParams<Lanes>& law_lanes(std::size_t c) {
+    int id[kLanes];
+    bool same = true;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      id[l] = materials_.law_id(p_.species[i_[c + l]], wall_species_);
+      same = same && id[l] == id[0];
+    }
+    if (same) {
+      if (id[0] != last_law_id_) {
+        last_law_ = lane_law(materials_.law(id[0]));
+        last_law_id_ = id[0];
+      }
+      return last_law_;
+    }
     const PairParams* pp[kLanes];
-    for (std::size_t l = 0; l < kLanes; ++l) pp[l] = &materials_.pair(p_.species[i_[c + l]], wall_species_);
-    return lane_law(pp);
+    for (std::size_t l = 0; l < kLanes; ++l) pp[l] = &materials_.law(id[l]);
+    mixed_law_ = lane_law(pp);
+    return mixed_law_;
   }
 
   void evaluate_group(std::size_t c) {
-    LawParams<Lanes> looked_up;
-    const LawParams<Lanes>& law = one_law_ ? *one_law_ : (looked_up = law_lanes(c));
+    const LawParams<Lanes>& law = one_law_ ? *one_law_ : law_lanes(c);
     WallBodies<Lanes> b;
     b.normal = {load(nx_, c), load(ny_, c), load(nz_, c)};
     b.wall_velocity = {load(vx_, c), load(vy_, c), load(vz_, c)};
@@ -140,8 +162,11 @@ class WallBatch {
     const ContactResultT<Lanes> r = evaluate_contact(law, g, h, dt_);
 
     const std::size_t valid = std::min(kLanes, count_ - c);  // padded lanes write nothing
-    scatter_lanes(h.tangential, [&](std::size_t l) { return &history(c + l).tangential; }, valid);
-    if (rolling) scatter_lanes(h.rolling, [&](std::size_t l) { return &history(c + l).rolling; }, valid);
+    scatter_lanes(
+        h.tangential, [&](std::size_t l) { return &history(c + l).tangential; }, valid);
+    if (rolling)
+      scatter_lanes(
+          h.rolling, [&](std::size_t l) { return &history(c + l).rolling; }, valid);
     out_.store(c, r, g.overlap, b.radius);
     if (!hist_) lane_abs(r.normal_force).copy_to(normal_force_ + c, stdx::element_aligned);
   }
@@ -153,6 +178,8 @@ class WallBatch {
   Vec3 wall_omega_;
   ContactHistory* hist_;
   double dt_;
+  LawParams<Lanes> last_law_, mixed_law_;  // law_lanes' broadcast law and gathered laws
+  int last_law_id_ = -1;
   std::optional<LawParams<Lanes>> one_law_;  // set when every contact has the same law
   std::size_t count_ = 0;
   // Room for a padded last group.
