@@ -25,30 +25,48 @@ struct Grid {
   std::size_t index(int ix, int iy, int iz) const { return (std::size_t(iz) * ny + iy) * nx + ix; }
 };
 
-// Sort pair keys (row << 32 | col), found in several lists, into `out`: a
-// counting sort by row, O(pairs), then each short row by column with
-// insertion sort. A full std::sort of all keys cost more than the rest of a
-// rebuild together.
-void sort_by_row(const std::vector<std::vector<std::uint64_t>>& found, std::size_t rows,
-                 std::vector<std::uint64_t>& out) {
-  std::vector<std::uint32_t> start(rows + 1, 0);
+// Sort pair keys (row << 32 | col), found in several lists, into `out`, and
+// each row's first index into `start` (rows + 1 entries): a counting sort by
+// row, O(pairs), then each short row by column with insertion sort. A full
+// std::sort of all keys cost more than the rest of a rebuild together.
+// With several threads each takes a block of rows: it reads every list and
+// keeps its rows' keys (the reads are sequential, the scattered writes are
+// what cost). Run alone, this was 1.7 % of the main thread's time in the silo
+// benchmark on two threads, the other idle. Any split gives the same rows.
+void sort_by_row(const std::vector<std::vector<std::uint64_t>>& found, std::size_t rows, int threads,
+                 std::vector<std::uint64_t>& out, std::vector<std::int32_t>& start) {
+  start.assign(rows + 1, 0);
   std::size_t total = 0;
-  for (const auto& f : found) {
-    total += f.size();
-    for (std::uint64_t k : f) ++start[(k >> 32) + 1];
-  }
+  for (const auto& f : found) total += f.size();
+  const std::size_t blocks = threads > 1 && total > 20000 ? static_cast<std::size_t>(threads) : 1;
+  auto block_rows = [&](std::size_t b) { return std::pair{rows * b / blocks, rows * (b + 1) / blocks}; };
+  parallel_for(threads, blocks, [&](std::size_t b) {
+    const auto [r0, r1] = block_rows(b);
+    for (const auto& f : found)
+      for (std::uint64_t k : f) {
+        const std::size_t r = k >> 32;
+        if (r >= r0 && r < r1) ++start[r + 1];
+      }
+  });
   for (std::size_t r = 1; r <= rows; ++r) start[r] += start[r - 1];
   out.resize(total);
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (const auto& f : found)
-    for (std::uint64_t k : f) out[fill[k >> 32]++] = k;
-  for (std::size_t r = 0; r < rows; ++r)
-    for (std::uint32_t a = start[r] + 1; a < start[r + 1]; ++a) {
-      const std::uint64_t key = out[a];
-      std::uint32_t b = a;
-      for (; b > start[r] && out[b - 1] > key; --b) out[b] = out[b - 1];
-      out[b] = key;
-    }
+  parallel_for(threads, blocks, [&](std::size_t b) {
+    const auto [r0, r1] = block_rows(b);
+    std::vector<std::int32_t> fill(start.begin() + static_cast<std::ptrdiff_t>(r0),
+                                   start.begin() + static_cast<std::ptrdiff_t>(r1));
+    for (const auto& f : found)
+      for (std::uint64_t k : f) {
+        const std::size_t r = k >> 32;
+        if (r >= r0 && r < r1) out[fill[r - r0]++] = k;
+      }
+    for (std::size_t r = r0; r < r1; ++r)
+      for (std::int32_t a = start[r] + 1; a < start[r + 1]; ++a) {
+        const std::uint64_t key = out[a];
+        std::int32_t c = a;
+        for (; c > start[r] && out[c - 1] > key; --c) out[c] = out[c - 1];
+        out[c] = key;
+      }
+  });
 }
 
 }  // namespace
@@ -345,13 +363,14 @@ void NeighborList::build(const Particles& p, int threads) {
       Schedule::Dynamic);
   for (std::size_t s = slabs.size(); s < found.size(); ++s) found[s].clear();
   std::vector<std::uint64_t>& pairs = sorted_;
-  sort_by_row(found, n, pairs);
+  sort_by_row(found, n, threads, pairs, row_start_);
+  bool erased = false;  // row_start_ then counts pairs no longer there
   // Spheres of one rigid body never contact each other: they move together.
   if (std::any_of(p.body.begin(), p.body.end(), [](std::int32_t b) { return b >= 0; }))
-    std::erase_if(pairs, [&](std::uint64_t key) {
-      const std::int32_t bi = p.body[key >> 32], bj = p.body[key & 0xffffffffu];
-      return bi >= 0 && bi == bj;
-    });
+    erased |= std::erase_if(pairs, [&](std::uint64_t key) {
+                const std::int32_t bi = p.body[key >> 32], bj = p.body[key & 0xffffffffu];
+                return bi >= 0 && bi == bj;
+              }) > 0;
   // Pairs with a particle that is not a sphere (a superquadric's bounding
   // sphere) go to the shape path's list; the sphere sweep never sees them.
   shape_pairs_.clear();
@@ -359,7 +378,7 @@ void NeighborList::build(const Particles& p, int threads) {
     auto shaped = [&](std::uint64_t key) { return p.shaped[key >> 32] || p.shaped[key & 0xffffffffu]; };
     for (std::uint64_t key : pairs)
       if (shaped(key)) shape_pairs_.push_back(key);
-    std::erase_if(pairs, shaped);
+    erased |= std::erase_if(pairs, shaped) > 0;
     std::sort(shape_pairs_.begin(), shape_pairs_.end());
   }
   // Room for a quarter more pairs when the arrays must grow: assign() would
@@ -381,8 +400,11 @@ void NeighborList::build(const Particles& p, int threads) {
   rolling_.resize(total);
   touching_.resize(total);
   first_.resize(total);
-  for (std::uint64_t key : pairs) ++row_start_[(key >> 32) + 1];
-  for (std::size_t i = 1; i <= n; ++i) row_start_[i] += row_start_[i - 1];
+  if (erased) {
+    row_start_.assign(n + 1, 0);
+    for (std::uint64_t key : pairs) ++row_start_[(key >> 32) + 1];
+    for (std::size_t i = 1; i <= n; ++i) row_start_[i] += row_start_[i - 1];
+  }
   // Rows of the last build: its particles are these (no renumbering since,
   // or it would have gone through remap), and perhaps more appended.
   const std::size_t old_rows = from_pending || old_row_start_.empty() ? 0 : std::min(n, old_row_start_.size() - 1);
