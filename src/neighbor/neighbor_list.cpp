@@ -411,8 +411,17 @@ void NeighborList::build(const Particles& p, int threads) {
   // The rows in chunks on the threads (each row's pairs and histories are its
   // own): on one thread this loop left the other idle at every rebuild.
   const std::size_t chunks = threads > 1 && total > 20000 ? 4 * static_cast<std::size_t>(threads) : 1;
+  // Chunks of about equal numbers of pairs (in a pour the last rows, of
+  // spheres falling apart, have few, and equal numbers of rows left one
+  // thread with most of the work).
+  auto chunk_row = [&](std::size_t chunk) {
+    if (chunk == chunks) return n;
+    const auto target = static_cast<std::int32_t>(total * chunk / chunks);
+    return static_cast<std::size_t>(std::lower_bound(row_start_.begin(), row_start_.end() - 1, target) -
+                                    row_start_.begin());
+  };
   parallel_for(threads, chunks, [&](std::size_t chunk) {
-    const std::size_t r0 = n * chunk / chunks, r1 = n * (chunk + 1) / chunks;
+    const std::size_t r0 = chunk_row(chunk), r1 = chunk_row(chunk + 1);
     const auto k0 = static_cast<std::size_t>(row_start_[r0]), k1 = static_cast<std::size_t>(row_start_[r1]);
     // Carried pairs touched at the last step; the force loop clears the rest.
     auto carry = [&](std::size_t k, const ContactHistory& h) {
@@ -461,7 +470,7 @@ void NeighborList::build(const Particles& p, int threads) {
 // i, so it goes at the end of row i, and only the rows from the first one that
 // gains a pair move. Each new particle is tested against every particle
 // before it: fine for the few of a pour's batch, a rebuild beyond.
-bool NeighborList::append(const Particles& p, std::size_t first_new) {
+bool NeighborList::append(const Particles& p, std::size_t first_new, int threads) {
   const std::size_t n = p.size();
   if (!valid_ || has_pending_ || x_at_build_.size() != first_new || first_new == 0 || n <= first_new) return false;
   if (double(n - first_new) * double(n) > kAppendLimit) return false;
@@ -472,15 +481,24 @@ bool NeighborList::append(const Particles& p, std::size_t first_new) {
                   [](std::uint8_t s) { return s != 0; }))
     return false;
   x_at_build_.insert(x_at_build_.end(), p.x.begin() + static_cast<std::ptrdiff_t>(first_new), p.x.end());
-  // The new pairs, by row and then column (j ascending for each i).
+  // The new pairs, by row and then column (j ascending for each i); the
+  // rows in blocks on the threads (alone, the scan was 1.5 % of the pour
+  // benchmark's main thread on two, the other idle), joined in order.
+  const std::size_t blocks = threads > 1 && (n - first_new) * n > 20000 ? static_cast<std::size_t>(threads) : 1;
+  std::vector<std::vector<std::uint64_t>>& found = found_;
+  if (found.size() < blocks) found.resize(blocks);
+  parallel_for(threads, blocks, [&](std::size_t b) {
+    std::vector<std::uint64_t>& out = found[b];
+    out.clear();
+    for (std::size_t i = n * b / blocks; i < n * (b + 1) / blocks; ++i)
+      for (std::size_t j = std::max(first_new, i + 1); j < n; ++j) {
+        const double cut = p.radius[i] + p.radius[j] + skin_;
+        if (norm2(x_at_build_[i] - x_at_build_[j]) < cut * cut)
+          out.push_back(pair_key(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)));
+      }
+  });
   std::vector<std::uint64_t> added;
-  for (std::size_t j = first_new; j < n; ++j)
-    for (std::size_t i = 0; i < j; ++i) {
-      const double cut = p.radius[i] + p.radius[j] + skin_;
-      if (norm2(x_at_build_[i] - x_at_build_[j]) < cut * cut)
-        added.push_back(pair_key(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)));
-    }
-  std::sort(added.begin(), added.end());
+  for (std::size_t b = 0; b < blocks; ++b) added.insert(added.end(), found[b].begin(), found[b].end());
   ++appends_;
   const std::size_t old_rows = first_new, old_pairs = col_.size();
   row_start_.resize(n + 1, row_start_.back());

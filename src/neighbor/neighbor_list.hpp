@@ -62,7 +62,7 @@ class NeighborList {
   // when it cannot (the list is not valid for the old particles, a new
   // particle belongs to a rigid body or is not a sphere, or the batch is large
   // enough that a rebuild costs less): then the caller rebuilds.
-  bool append(const Particles& p, std::size_t first_new);
+  bool append(const Particles& p, std::size_t first_new, int threads = 1);
   std::uint64_t appends() const { return appends_; }
   bool valid() const { return valid_; }
 

@@ -44,14 +44,21 @@ namespace demix {
 // shares of cost come from the threads' measured speeds (range_balance.hpp).
 void PairForces::cut_ranges(const NeighborList& nlist, std::size_t n, int ranges, std::int64_t step) {
   const auto& rs = nlist.row_start();
-  constexpr double kRowCost = 4, kContactCost = 3;
+  constexpr std::uint32_t kRowCost = 4, kContactCost = 3;
   const std::uint8_t* touched = nlist.touching().data();
+  const bool same_build = bound_.size() == static_cast<std::size_t>(ranges) + 1 && bound_builds_ == nlist.builds();
   // Particles appended since (a pour's batch, NeighborList::append): the
   // last range takes them until the next recomputation, which would otherwise
-  // scan every row at every step of a pour, alone on one thread.
-  if (bound_.size() == static_cast<std::size_t>(ranges) + 1 && bound_.back() < n && bound_builds_ == nlist.builds() &&
-      step % 50 != 0)
-    bound_.back() = n;
+  // scan every row at every step of a pour, alone on one thread. Particles
+  // removed (a silo's outflow, NeighborList::compact): the ranges end at the
+  // last row, which shifts them by the few rows gone.
+  if (same_build && step % 50 != 0 && bound_.back() != n) {
+    if (bound_.back() < n) {
+      bound_.back() = n;
+    } else {
+      for (std::size_t& b : bound_) b = std::min(b, n);
+    }
+  }
   if (bound_.size() != static_cast<std::size_t>(ranges) + 1 || bound_.back() != n || bound_builds_ != nlist.builds() ||
       step % 50 == 0) {
     bound_.assign(ranges + 1, n);
@@ -60,17 +67,27 @@ void PairForces::cut_ranges(const NeighborList& nlist, std::size_t n, int ranges
     if (ranges > 1) {
       balance_.update();
       const std::vector<double>& share = balance_.shares(ranges);
-      auto cost = [&](std::size_t i) {
-        int contacts_in_row = 0;
-        for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) contacts_in_row += touched[k];
-        return kRowCost + (rs[i + 1] - rs[i]) + kContactCost * contacts_in_row;
-      };
+      // Each row's cost on the threads (a scan of every pair's touching flag,
+      // which alone kept the other thread idle); integers, so their sums do
+      // not depend on the order they are taken in.
+      row_cost_.resize(n);
+      cost_sums_.assign(ranges, 0.0);
+      parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
+        std::uint64_t sum = 0;
+        for (std::size_t i = n * t / ranges; i < n * (t + 1) / ranges; ++i) {
+          std::uint32_t contacts_in_row = 0;
+          for (std::int32_t k = rs[i]; k < rs[i + 1]; ++k) contacts_in_row += touched[k];
+          row_cost_[i] = kRowCost + static_cast<std::uint32_t>(rs[i + 1] - rs[i]) + kContactCost * contacts_in_row;
+          sum += row_cost_[i];
+        }
+        cost_sums_[t] = static_cast<double>(sum);
+      });
       double total = 0;
-      for (std::size_t i = 0; i < n; ++i) total += cost(i);
+      for (double s : cost_sums_) total += s;
       double sum = 0, cut = total * share[0];
       int t = 1;
       for (std::size_t i = 0; i < n && t < ranges; ++i) {
-        sum += cost(i);
+        sum += row_cost_[i];
         while (t < ranges && sum >= cut) {
           bound_[t] = i + 1;
           cut += total * share[t++];

@@ -37,6 +37,8 @@ class PairForces {
   std::vector<std::vector<Parked>> parked_;  // [thread]
   std::vector<std::size_t> bound_;           // row ranges of the threads
   std::uint64_t bound_builds_ = 0;           // list build they were computed for
+  std::vector<std::uint32_t> row_cost_;      // cut_ranges' estimate for each row
+  std::vector<double> cost_sums_;            // and its sum over each thread's part of the rows
   RangeBalance balance_;                     // the threads' shares of the sweep, by their measured speed
   std::vector<std::size_t> range_contacts_;  // per range: contacts
   std::vector<double> range_max_ratio_;      // and the deepest overlap / radius

@@ -108,7 +108,7 @@ void Simulation::add_grain(int species, double d, Vec3 x, Quaternion q, Vec3 v, 
 // the lists, and the rebuilds were three quarters of its run.
 void Simulation::particles_appended(std::size_t first_new) {
   body_integrator_.particles_changed();
-  if (walls_.can_append() && nlist_.append(particles_, first_new)) {
+  if (walls_.can_append() && nlist_.append(particles_, first_new, threads_)) {
     walls_.append_candidates(particles_, first_new, nlist_.skin());
     return;
   }
@@ -138,12 +138,24 @@ void Simulation::particles_changed() {
 
 // Particles that left the domain leave the lists as they are when they can
 // (NeighborList::compact): in a discharging silo one leaves every few steps,
-// and a rebuild each time was the silo benchmark's (bench/silo) cost.
+// and a rebuild each time was the silo benchmark's (bench/silo) cost. The
+// walls' history slots and the neighbour list are compacted side by side
+// (they share nothing): one after the other, on one thread, they were 2 % of
+// the silo's run on two, the other thread idle.
 void Simulation::particles_compacted(const std::vector<std::int64_t>& map) {
   integrator_.particles_changed();
   body_integrator_.particles_changed();
-  walls_.compact(map);
-  if (nlist_.compact(map, particles_))
+  bool list_compacted = false;
+  parallel_for(
+      threads_, 2,
+      [&](std::size_t task) {
+        if (task == 0)
+          list_compacted = nlist_.compact(map, particles_);
+        else
+          walls_.compact(map);
+      },
+      Schedule::Dynamic);
+  if (list_compacted)
     walls_.compact_candidates(map);
   else
     nlist_.remap(map);
