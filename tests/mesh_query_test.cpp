@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <random>
 #include <vector>
@@ -83,6 +84,60 @@ TEST(MeshSurface, NearTrianglesAreEveryTriangleWithinReachOnADrum) {
   // Both kinds of query were asked: many with triangles, many without.
   EXPECT_GT(found_total, 5000u);
   EXPECT_GT(empty, 10000u);
+}
+
+// The step loop's blocks (closest points of many spheres' triangles on SIMD
+// lanes) give each sphere the contacts of its own contacts_among, to the bit:
+// spheres near the shell, the caps' rims and the lifters, each testing the
+// triangles near_triangles finds for a reach larger than its radius, as the
+// candidate lists do.
+TEST(MeshSurface, BlocksOfSpheresGetTheContactsOfEachOnItsOwn) {
+  const devices::Drum drum = benchmark_drum();
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::size_t contacts = 0, edges_or_vertices = 0;
+  for (const devices::DeviceWall& w : devices::walls(drum)) {
+    const MeshSurface mesh(w.mesh);
+    for (std::size_t spheres : {1, 7, 32}) {
+      for (int round = 0; round < 60; ++round) {
+        std::vector<Vec3> x(spheres);
+        std::vector<double> r(spheres);
+        std::vector<std::int32_t> tris, start{0};
+        for (std::size_t s = 0; s < spheres; ++s) {
+          const double phi = 2 * M_PI * u(rng);
+          const double rho = drum.radius + 0.006 * (u(rng) - 0.9);
+          x[s] = {rho * std::cos(phi), (drum.length + 0.004) * (u(rng) - 0.5), rho * std::sin(phi)};
+          r[s] = 0.001 + 0.003 * u(rng);
+          mesh.near_triangles(x[s], r[s] + 0.001, tris);
+          start.push_back(static_cast<std::int32_t>(tris.size()));
+        }
+        constexpr int K = 4;
+        std::vector<MeshContact> block(spheres * K);
+        std::vector<int> count(spheres);
+        mesh.contacts_among_block(x.data(), r.data(), spheres, tris.data(), start.data(), block.data(), K,
+                                  count.data());
+        for (std::size_t s = 0; s < spheres; ++s) {
+          MeshContact own[K];
+          const int n = mesh.contacts_among(x[s], r[s], tris.data() + start[s],
+                                            static_cast<std::size_t>(start[s + 1] - start[s]), own, K);
+          ASSERT_EQ(count[s], n) << w.name << " sphere " << s;
+          for (int c = 0; c < n; ++c) {
+            const MeshContact& b = block[s * K + static_cast<std::size_t>(c)];
+            EXPECT_EQ(std::memcmp(&b.normal, &own[c].normal, sizeof(Vec3)), 0) << w.name;
+            EXPECT_EQ(std::memcmp(&b.point, &own[c].point, sizeof(Vec3)), 0) << w.name;
+            EXPECT_EQ(std::memcmp(&b.overlap, &own[c].overlap, sizeof(double)), 0) << w.name;
+            EXPECT_EQ(b.triangle, own[c].triangle) << w.name;
+            const double to_face =
+                std::fabs(dot(own[c].normal, mesh.normal(static_cast<std::size_t>(own[c].triangle))));
+            edges_or_vertices += to_face < 1 - 1e-9;
+          }
+          contacts += static_cast<std::size_t>(n);
+        }
+      }
+    }
+  }
+  EXPECT_GT(contacts, 2000u) << "the spheres should touch the walls";
+  EXPECT_GT(edges_or_vertices, 100u) << "edge and vertex contacts should be exercised";
 }
 
 // A list build from the triangles (sim/mesh_candidates.hpp) gives what each

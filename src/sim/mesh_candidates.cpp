@@ -143,16 +143,25 @@ void MeshCandidates::find(const Wall& wall, const Particles& p, double margin, i
           const int y0 = index(tb.lo.y, grid.lo.y, ny), y1 = index(tb.hi.y, grid.lo.y, ny);
           const int z0 = index(tb.lo.z, grid.lo.z, nz), z1 = index(tb.hi.z, grid.lo.z, nz);
           const auto ti = static_cast<std::int32_t>(t);
+          // The particles within the triangle's bounding sphere, then the
+          // closest points of all of them on lanes (MeshSurface::within_each).
+          thread_local std::vector<std::int32_t> near;
+          thread_local std::vector<std::uint8_t> in;
+          near.clear();
           for (int z = z0; z <= z1; ++z)
             for (int y = y0; y <= y1; ++y)
               for (int x = x0; x <= x1; ++x) {
                 const std::size_t cc = (std::size_t(z) * ny + y) * nx + x;
                 for (std::int32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
-                  const auto e = static_cast<std::size_t>(cell_items_[static_cast<std::size_t>(k)]);
-                  if (mesh.bound_reaches(ti, local_[e], reach_[e]) && mesh.within(ti, local_[e], reach_[e]))
-                    found.push_back(static_cast<std::int64_t>(e) << 32 | t);
+                  const std::int32_t e = cell_items_[static_cast<std::size_t>(k)];
+                  if (mesh.bound_reaches(ti, local_[static_cast<std::size_t>(e)], reach_[static_cast<std::size_t>(e)]))
+                    near.push_back(e);
                 }
               }
+          in.resize(near.size());
+          mesh.within_each(ti, local_.data(), reach_.data(), near.data(), near.size(), in.data());
+          for (std::size_t k = 0; k < near.size(); ++k)
+            if (in[k]) found.push_back(static_cast<std::int64_t>(near[k]) << 32 | t);
         }
       },
       Schedule::Dynamic);

@@ -85,7 +85,6 @@ void MeshWallForces::run(std::size_t w, Wall& wall, Particles& p, const Material
   const bool use_list = candidates != nullptr;
   const WallPoseView view(wall);
   constexpr int K = Wall::kMeshSlots;
-  MeshContact found[K];
   // The contacts, each with its slot's history, are staged in order and their
   // law evaluated on SIMD lanes (wall_batch.hpp, the same bits as one by
   // one), then added in that order.
@@ -103,13 +102,8 @@ void MeshWallForces::run(std::size_t w, Wall& wall, Particles& p, const Material
       }
     });
   };
-  for (std::size_t q = from; q < to; ++q) {
-    const std::size_t i = use_list ? static_cast<std::size_t>((*candidates)[q]) : q;
-    const double ri = p.radius[i];
-    const int n = use_list
-                      ? mesh.contacts_among(view.local(p.x[i]), ri, tris_[w].data() + tri_start_[w][q],
-                                            static_cast<std::size_t>(tri_start_[w][q + 1] - tri_start_[w][q]), found, K)
-                      : mesh.contacts(view.local(p.x[i]), ri, found, K);
+  // One particle's resolved contacts, matched to its slots and staged.
+  auto take = [&](std::size_t i, const MeshContact* found, int n) {
     // Match new contacts to slots: a slot in use whose normal is within
     // about 37 degrees of the new one carries on; otherwise a free slot.
     int slot_of[K];
@@ -148,6 +142,29 @@ void MeshWallForces::run(std::size_t w, Wall& wall, Particles& p, const Material
                       found[c].overlap);
       if (batch.full()) apply();
     }
+  };
+  if (use_list) {
+    // In blocks of candidates, whose closest points go through the lanes
+    // together (contacts_among_block).
+    constexpr std::size_t kBlock = 32;
+    Vec3 x[kBlock];
+    double r[kBlock];
+    MeshContact block[kBlock * K];
+    int count[kBlock];
+    for (std::size_t q0 = from; q0 < to; q0 += kBlock) {
+      const std::size_t q1 = std::min(to, q0 + kBlock);
+      for (std::size_t q = q0; q < q1; ++q) {
+        const auto i = static_cast<std::size_t>((*candidates)[q]);
+        x[q - q0] = view.local(p.x[i]);
+        r[q - q0] = p.radius[i];
+      }
+      mesh.contacts_among_block(x, r, q1 - q0, tris_[w].data(), tri_start_[w].data() + q0, block, K, count);
+      for (std::size_t q = q0; q < q1; ++q)
+        take(static_cast<std::size_t>((*candidates)[q]), block + (q - q0) * K, count[q - q0]);
+    }
+  } else {
+    MeshContact found[K];
+    for (std::size_t i = from; i < to; ++i) take(i, found, mesh.contacts(view.local(p.x[i]), p.radius[i], found, K));
   }
   apply();
   contacts_out += contacts;

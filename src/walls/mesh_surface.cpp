@@ -5,6 +5,8 @@
 #include <limits>
 #include <map>
 
+#include "core/lanes.hpp"
+
 namespace demix {
 namespace {
 
@@ -39,6 +41,46 @@ Closest closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const V
   return {a + ab * (vb * denom) + ac * (vc * denom), Feature::Face, 0};
 }
 
+// closest_on_triangle on kLanes (point, triangle) pairs at once. Every
+// region's answer is computed on every lane, and they are taken from the last
+// region to the first, so that each lane keeps the first region that holds,
+// in closest_on_triangle's order, computed by its expressions: the same bits.
+// `code` numbers the regions in that order (kRegions). Lanes of regions not
+// taken may divide by zero; their values are dropped.
+struct RegionCode {
+  Feature feature;
+  int index;
+};
+constexpr RegionCode kRegions[7] = {{Feature::Vertex, 0}, {Feature::Vertex, 1}, {Feature::Edge, 0},
+                                    {Feature::Vertex, 2}, {Feature::Edge, 2},   {Feature::Edge, 1},
+                                    {Feature::Face, 0}};
+
+void closest_on_triangles(const Vec3T<Lanes>& p, const Vec3T<Lanes>& a, const Vec3T<Lanes>& b, const Vec3T<Lanes>& c,
+                          Vec3T<Lanes>& point, Lanes& code) {
+  const Vec3T<Lanes> ab = b - a, ac = c - a, ap = p - a;
+  const Lanes d1 = dot(ab, ap), d2 = dot(ac, ap);
+  const Vec3T<Lanes> bp = p - b;
+  const Lanes d3 = dot(ab, bp), d4 = dot(ac, bp);
+  const Lanes vc = d1 * d4 - d3 * d2;
+  const Vec3T<Lanes> cp = p - c;
+  const Lanes d5 = dot(ab, cp), d6 = dot(ac, cp);
+  const Lanes vb = d5 * d2 - d1 * d6;
+  const Lanes va = d3 * d6 - d5 * d4;
+  const Lanes denom = 1 / (va + vb + vc);
+  point = a + ab * (vb * denom) + ac * (vc * denom);
+  code = 6;
+  auto take = [&](const LaneMask& m, const Vec3T<Lanes>& q, double k) {
+    point = select(m, q, point);
+    code = select(m, Lanes(k), code);
+  };
+  take(va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0, b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))), 5);
+  take(vb <= 0 && d2 >= 0 && d6 <= 0, a + ac * (d2 / (d2 - d6)), 4);
+  take(d6 >= 0 && d5 <= d6, c, 3);
+  take(vc <= 0 && d1 >= 0 && d3 <= 0, a + ab * (d1 / (d1 - d3)), 2);
+  take(d3 >= 0 && d4 <= d3, b, 1);
+  take(d1 <= 0 && d2 <= 0, a, 0);
+}
+
 std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
   if (a > b) std::swap(a, b);
   return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
@@ -53,7 +95,9 @@ void MeshSurface::prepare() {
   area_.resize(t.size());
   centre_.resize(t.size());
   reach_.resize(t.size());
+  corners_.resize(t.size());
   for (std::size_t k = 0; k < t.size(); ++k) {
+    corners_[k] = {v[t[k][0]], v[t[k][1]], v[t[k][2]]};
     const Vec3 n = cross(v[t[k][1]] - v[t[k][0]], v[t[k][2]] - v[t[k][0]]);
     area_[k] = 0.5 * norm(n);
     normal_[k] = normalized(n);
@@ -193,15 +237,29 @@ bool MeshSurface::may_reach(const Vec3& x, double r) const {
   return clearance_[(std::size_t(idx(x.z, lo_.z, nz_)) * ny_ + idx(x.y, lo_.y, ny_)) * nx_ + idx(x.x, lo_.x, nx_)] <= r;
 }
 
-bool MeshSurface::bound_reaches(std::int32_t t, const Vec3& x, double r) const {
-  const double reach = r + reach_[static_cast<std::size_t>(t)];
-  return norm2(x - centre_[static_cast<std::size_t>(t)]) < reach * reach;
-}
-
 bool MeshSurface::within(std::int32_t t, const Vec3& x, double r) const {
   const auto& v = mesh_.vertices;
   const auto& tri = mesh_.triangles[static_cast<std::size_t>(t)];
   return norm2(x - closest_on_triangle(x, v[tri[0]], v[tri[1]], v[tri[2]]).point) < r * r;
+}
+
+void MeshSurface::within_each(std::int32_t t, const Vec3* x, const double* r, const std::int32_t* items, std::size_t n,
+                              std::uint8_t* out) const {
+  const auto& corner = corners_[static_cast<std::size_t>(t)];
+  const Vec3T<Lanes> a{Lanes(corner[0].x), Lanes(corner[0].y), Lanes(corner[0].z)};
+  const Vec3T<Lanes> b{Lanes(corner[1].x), Lanes(corner[1].y), Lanes(corner[1].z)};
+  const Vec3T<Lanes> c{Lanes(corner[2].x), Lanes(corner[2].y), Lanes(corner[2].z)};
+  for (std::size_t g = 0; g < n; g += kLanes) {
+    const std::size_t valid = std::min(kLanes, n - g);
+    auto item = [&](std::size_t l) { return static_cast<std::size_t>(items[g + std::min(l, valid - 1)]); };
+    const Vec3T<Lanes> at = gather_lanes([&](std::size_t l) { return &x[item(l)]; });
+    const Lanes reach([&](auto l) { return r[item(l)]; });
+    Vec3T<Lanes> closest;
+    Lanes region;
+    closest_on_triangles(at, a, b, c, closest, region);
+    const LaneMask in = norm2(at - closest) < reach * reach;
+    for (std::size_t l = 0; l < valid; ++l) out[g + l] = in[l];
+  }
 }
 
 template <class F>
@@ -294,6 +352,51 @@ int MeshSurface::contacts_among(const Vec3& x, double r, const std::int32_t* tri
     if (d2 < r * r && d2 > 0) cand.push_back({c, t, d2});
   }
   return resolve(x, r, cand, out, max_out);
+}
+
+void MeshSurface::contacts_among_block(const Vec3* x, const double* r, std::size_t spheres, const std::int32_t* tris,
+                                       const std::int32_t* start, MeshContact* out, int max_out, int* count) const {
+  const std::size_t pairs = static_cast<std::size_t>(start[spheres] - start[0]);
+  const std::size_t padded = (pairs + kLanes - 1) / kLanes * kLanes;
+  thread_local std::vector<std::int32_t> sphere_of, tri_of;
+  thread_local std::vector<Vec3> point;
+  thread_local std::vector<double> code;
+  sphere_of.resize(padded);
+  tri_of.resize(padded);
+  point.resize(padded);
+  code.resize(padded);
+  for (std::size_t s = 0, k = 0; s < spheres; ++s)
+    for (std::int32_t q = start[s]; q < start[s + 1]; ++q, ++k) {
+      sphere_of[k] = static_cast<std::int32_t>(s);
+      tri_of[k] = tris[q];
+    }
+  for (std::size_t k = pairs; k < padded; ++k) {  // the last group padded with copies of its last pair
+    sphere_of[k] = sphere_of[pairs - 1];
+    tri_of[k] = tri_of[pairs - 1];
+  }
+  for (std::size_t g = 0; g < padded; g += kLanes) {
+    auto corner = [&](int v) {
+      return gather_lanes([&](std::size_t l) { return &corners_[static_cast<std::size_t>(tri_of[g + l])][v]; });
+    };
+    const Vec3T<Lanes> at = gather_lanes([&](std::size_t l) { return &x[sphere_of[g + l]]; });
+    Vec3T<Lanes> closest;
+    Lanes region;
+    closest_on_triangles(at, corner(0), corner(1), corner(2), closest, region);
+    scatter_lanes(
+        closest, [&](std::size_t l) { return &point[g + l]; }, kLanes);
+    region.copy_to(&code[g], stdx::element_aligned);
+  }
+  thread_local std::vector<Candidate> cand;
+  for (std::size_t s = 0, k = 0; s < spheres; ++s) {
+    cand.clear();
+    const double rs = r[s];
+    for (std::int32_t q = start[s]; q < start[s + 1]; ++q, ++k) {
+      const double d2 = norm2(x[s] - point[k]);
+      const RegionCode rc = kRegions[static_cast<int>(code[k])];
+      if (d2 < rs * rs && d2 > 0) cand.push_back({{point[k], rc.feature, rc.index}, tri_of[k], d2});
+    }
+    count[s] = resolve(x[s], rs, cand, out + s * static_cast<std::size_t>(max_out), max_out);
+  }
 }
 
 // Resolution by features (see the header): faces first, then edges no face

@@ -54,6 +54,14 @@ class MeshSurface {
   // skips the bins.
   int contacts_among(const Vec3& x, double r, const std::int32_t* tris, std::size_t count, MeshContact* out,
                      int max_out) const;
+  // contacts_among for `spheres` spheres at once: sphere s (centre x[s],
+  // radius r[s]) tests tris[start[s]] .. tris[start[s + 1] - 1]; its contacts
+  // go to out + s * max_out and their number to count[s]. The closest points
+  // of all the block's (sphere, triangle) pairs are found on SIMD lanes, a
+  // sphere having too few triangles (three, typically) to fill them, and each
+  // sphere's contacts are then resolved as contacts_among does: the same bits.
+  void contacts_among_block(const Vec3* x, const double* r, std::size_t spheres, const std::int32_t* tris,
+                            const std::int32_t* start, MeshContact* out, int max_out, int* count) const;
   // True when some triangle lies within r of x (for candidate lists).
   bool near(const Vec3& x, double r) const;
   // Appends the triangles within r of x, in ascending order; returns how many.
@@ -64,8 +72,15 @@ class MeshSurface {
   // and within(t, x, r). may_reach: x is within r of the mesh's box and of
   // its bin's clearance; bound_reaches: of t's bounding sphere; within: of t.
   bool may_reach(const Vec3& x, double r) const;
-  bool bound_reaches(std::int32_t t, const Vec3& x, double r) const;
+  bool bound_reaches(std::int32_t t, const Vec3& x, double r) const {  // inline: the list build's inner test
+    const double reach = r + reach_[static_cast<std::size_t>(t)];
+    return norm2(x - centre_[static_cast<std::size_t>(t)]) < reach * reach;
+  }
   bool within(std::int32_t t, const Vec3& x, double r) const;
+  // within(t, x[e], r[e]) for the spheres e = items[0] .. items[n - 1] at
+  // once, on SIMD lanes (the same answers): out[k] is 1 when items[k]'s is.
+  void within_each(std::int32_t t, const Vec3* x, const double* r, const std::int32_t* items, std::size_t n,
+                   std::uint8_t* out) const;
   std::size_t triangle_count() const { return mesh_.triangles.size(); }
 
  private:
@@ -79,7 +94,8 @@ class MeshSurface {
   TriangleMesh mesh_;
   std::vector<Vec3> normal_;
   std::vector<double> area_;
-  std::vector<Vec3> centre_;  // bounding sphere of each triangle, to skip far ones cheaply
+  std::vector<std::array<Vec3, 3>> corners_;  // each triangle's vertices, for the lanes' loads
+  std::vector<Vec3> centre_;                  // bounding sphere of each triangle, to skip far ones cheaply
   std::vector<double> reach_;
   std::vector<std::array<std::int32_t, 3>> neighbour_;    // across edge k = (v[k], v[k+1]); -1 on a boundary
   std::vector<std::int32_t> vertex_start_, vertex_tris_;  // triangles around each vertex
