@@ -377,8 +377,8 @@ def device_report(dev, runs, steps, rounds):
         print(f"demix, 2 threads against 1: {two / one:.2f}x")
     ana = med.get("demix analytic (1 thread)")
     if one and ana:
-        print(f"meshed container against the analytic cylinder and floor, demix 1 thread: the mesh costs "
-              f"{ana / one:.2f} times the analytic walls' time")
+        print(f"meshed container against the analytic cylinder and floor, demix 1 thread: the meshed run takes "
+              f"{ana / one:.2f} times the analytic run's time")
     if rounds > 1 and ref:
         peer = runs["LIGGGHTS 3.8 (1 core)"]
         for name, r in runs.items():

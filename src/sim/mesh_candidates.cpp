@@ -117,6 +117,14 @@ void MeshCandidates::find(const Wall& wall, const Particles& p, double margin, i
       cell_items_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of_[e])]++)] =
           static_cast<std::int32_t>(e);
   }
+  // Their mesh-frame centres and reaches in cell order: the triangles' scans
+  // read them one after another (through cell_items_ they were a gather, the
+  // list build's largest cost in the pour benchmark).
+  in_cells_.resize(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const auto e = static_cast<std::size_t>(cell_items_[k]);
+    in_cells_[k] = {local_[e], reach_[e]};
+  }
 
   // Each triangle against the particles of the cells its world box, grown by
   // the largest reach, meets; in chunks of triangles taken in order.
@@ -153,9 +161,9 @@ void MeshCandidates::find(const Wall& wall, const Particles& p, double margin, i
               for (int x = x0; x <= x1; ++x) {
                 const std::size_t cc = (std::size_t(z) * ny + y) * nx + x;
                 for (std::int32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
-                  const std::int32_t e = cell_items_[static_cast<std::size_t>(k)];
-                  if (mesh.bound_reaches(ti, local_[static_cast<std::size_t>(e)], reach_[static_cast<std::size_t>(e)]))
-                    near.push_back(e);
+                  const Sphere& sphere = in_cells_[static_cast<std::size_t>(k)];
+                  if (mesh.bound_reaches(ti, sphere.centre, sphere.reach))
+                    near.push_back(cell_items_[static_cast<std::size_t>(k)]);
                 }
               }
           in.resize(near.size());

@@ -42,6 +42,11 @@ class MeshCandidates {
   std::vector<std::int32_t> slot_;
   std::vector<Vec3> local_;
   std::vector<double> reach_;
+  struct Sphere {
+    Vec3 centre;  // in the mesh's frame
+    double reach;
+  };
+  std::vector<Sphere> in_cells_;  // local_ and reach_ in cell order (cell_items_)
   // Their cells (compressed rows over the cells, entries index the arrays above).
   std::vector<std::int32_t> cell_start_, cell_items_, cell_of_;
   std::vector<Vec3> world_vertex_;
