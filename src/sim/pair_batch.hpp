@@ -123,31 +123,10 @@ class PairBatch {
   }
 #endif
 
-  // The group's laws: the last one broadcast when every lane has it (in a
-  // mixture of several materials most groups are of one pair of species),
-  // else gathered lane by lane.
-  const LawParams<Lanes>& law_lanes(std::size_t c) {
-    int id[kLanes];
-    bool same = true;
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      id[l] = materials_.law_id(p_.species[i_[c + l]], p_.species[j_[c + l]]);
-      same = same && id[l] == id[0];
-    }
-    if (same) {
-      if (id[0] != last_law_id_) {
-        last_law_ = lane_law(materials_.law(id[0]));
-        last_law_id_ = id[0];
-      }
-      return last_law_;
-    }
-    const PairParams* pp[kLanes];
-    for (std::size_t l = 0; l < kLanes; ++l) pp[l] = &materials_.law(id[l]);
-    mixed_law_ = lane_law(pp);
-    return mixed_law_;
-  }
-
   void evaluate_group(std::size_t c) {
-    const LawParams<Lanes>& law = one_law_ ? *one_law_ : law_lanes(c);
+    const LawParams<Lanes>& law = one_law_ ? *one_law_ : laws_.of(materials_, [&](std::size_t l) {
+      return materials_.law_id(p_.species[i_[c + l]], p_.species[j_[c + l]]);
+    });
     PairBodies<Lanes> b;
     Vec3T<Lanes> xi;
 #if defined(__AVX512F__)
@@ -203,8 +182,7 @@ class PairBatch {
   Vec3* rolling_;
   double dt_;
   std::optional<LawParams<Lanes>> one_law_;  // set when every contact has the same law
-  LawParams<Lanes> last_law_, mixed_law_;    // law_lanes' broadcast law and gathered laws
-  int last_law_id_ = -1;
+  GroupLaws laws_;                           // else each group's
   std::size_t count_ = 0;
   // One slot more than the capacity: the caller writes a candidate before it
   // knows whether it counts.

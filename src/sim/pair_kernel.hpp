@@ -22,8 +22,8 @@ struct PairBodies {
 };
 
 template <class T>
-[[gnu::always_inline]] inline ContactGeometryT<T> pair_geometry(const PairBodies<T>& b, const Mask<T>& needs_roll_inertia,
-                                                                T& smaller_radius) {
+[[gnu::always_inline]] inline ContactGeometryT<T> pair_geometry(const PairBodies<T>& b,
+                                                                const Mask<T>& needs_roll_inertia, T& smaller_radius) {
   const T rsum = b.ri + b.rj;
   const T dist = lane_sqrt(b.dist2);
   ContactGeometryT<T> g;
@@ -57,10 +57,20 @@ inline LawParams<Lanes> lane_law(const PairParams* const (&pp)[kLanes]) {
   for (std::size_t l = 1; l < kLanes; ++l) same = same && pp[l] == pp[0];
   if (same) {
     const LawParams<double> s = law_params(*pp[0]);
-    return {LaneMask(s.hertz),    LaneMask(s.rolling_constant), LaneMask(s.rolling_epsd), s.e_star,
-            s.g_star,             s.beta,                       s.gt_over_gn,             s.friction,
-            s.rolling_friction,   s.rolling_damping,            s.stiffness,              s.collision_time,
-            s.kt_ratio,           s.log_e};
+    return {LaneMask(s.hertz),
+            LaneMask(s.rolling_constant),
+            LaneMask(s.rolling_epsd),
+            s.e_star,
+            s.g_star,
+            s.beta,
+            s.gt_over_gn,
+            s.friction,
+            s.rolling_friction,
+            s.rolling_damping,
+            s.stiffness,
+            s.collision_time,
+            s.kt_ratio,
+            s.log_e};
   }
   bool hertz[kLanes], constant[kLanes], epsd[kLanes];
   for (std::size_t l = 0; l < kLanes; ++l) {
@@ -92,6 +102,40 @@ inline LawParams<Lanes> lane_law(const PairParams& p) {
   return lane_law(pp);
 }
 
+// The laws of a group of kLanes contacts whose law ids (MaterialTable::law_id)
+// are id(0) .. id(kLanes - 1): the last broadcast law again when every lane
+// has its id (in a mixture of several materials most groups are of one pair
+// of species), a new broadcast when they share another, else gathered lane
+// by lane. For the pair and wall batches; the reference is valid until the
+// next call.
+class GroupLaws {
+ public:
+  template <class Id>
+  const LawParams<Lanes>& of(const MaterialTable& materials, Id id_of) {
+    int id[kLanes];
+    bool same = true;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      id[l] = id_of(l);
+      same = same && id[l] == id[0];
+    }
+    if (same) {
+      if (id[0] != last_id_) {
+        last_ = lane_law(materials.law(id[0]));
+        last_id_ = id[0];
+      }
+      return last_;
+    }
+    const PairParams* pp[kLanes];
+    for (std::size_t l = 0; l < kLanes; ++l) pp[l] = &materials.law(id[l]);
+    mixed_ = lane_law(pp);
+    return mixed_;
+  }
+
+ private:
+  LawParams<Lanes> last_, mixed_;
+  int last_id_ = -1;
+};
+
 // Returns false, and forgets the pair's history, when i and j do not touch.
 [[gnu::always_inline]] inline bool pair_contact(const Particles& p, const MaterialTable& materials, std::size_t i,
                                                 std::size_t j, ContactHistory& hist, std::uint8_t& touching,
@@ -108,8 +152,8 @@ inline LawParams<Lanes> lane_law(const PairParams& p) {
   }
   touching = 1;
   const LawParams<double> params = law_params(materials.pair(p.species[i], p.species[j]));
-  const PairBodies<double> b{d,          dist2,      p.radius[i], p.radius[j], p.mass[i], p.mass[j], p.inertia[i],
-                             p.inertia[j], p.v[i], p.v[j],      p.omega[i],  p.omega[j]};
+  const PairBodies<double> b{d,      dist2,  p.radius[i], p.radius[j], p.mass[i], p.mass[j], p.inertia[i], p.inertia[j],
+                             p.v[i], p.v[j], p.omega[i],  p.omega[j]};
   double smaller_radius;
   const ContactGeometry g = pair_geometry(b, params.rolling_epsd, smaller_radius);
   overlap_ratio = g.overlap / smaller_radius;

@@ -120,29 +120,10 @@ class WallBatch {
     return gather_lanes([&](std::size_t l) { return &a[i_[c + l]]; });
   }
 
-  // The group's laws, as PairBatch::law_lanes.
-  const LawParams<Lanes>& law_lanes(std::size_t c) {
-    int id[kLanes];
-    bool same = true;
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      id[l] = materials_.law_id(p_.species[i_[c + l]], wall_species_);
-      same = same && id[l] == id[0];
-    }
-    if (same) {
-      if (id[0] != last_law_id_) {
-        last_law_ = lane_law(materials_.law(id[0]));
-        last_law_id_ = id[0];
-      }
-      return last_law_;
-    }
-    const PairParams* pp[kLanes];
-    for (std::size_t l = 0; l < kLanes; ++l) pp[l] = &materials_.law(id[l]);
-    mixed_law_ = lane_law(pp);
-    return mixed_law_;
-  }
-
   void evaluate_group(std::size_t c) {
-    const LawParams<Lanes>& law = one_law_ ? *one_law_ : law_lanes(c);
+    const LawParams<Lanes>& law = one_law_ ? *one_law_ : laws_.of(materials_, [&](std::size_t l) {
+      return materials_.law_id(p_.species[i_[c + l]], wall_species_);
+    });
     WallBodies<Lanes> b;
     b.normal = {load(nx_, c), load(ny_, c), load(nz_, c)};
     b.wall_velocity = {load(vx_, c), load(vy_, c), load(vz_, c)};
@@ -178,8 +159,7 @@ class WallBatch {
   Vec3 wall_omega_;
   ContactHistory* hist_;
   double dt_;
-  LawParams<Lanes> last_law_, mixed_law_;  // law_lanes' broadcast law and gathered laws
-  int last_law_id_ = -1;
+  GroupLaws laws_;                           // each group's, when not one_law_
   std::optional<LawParams<Lanes>> one_law_;  // set when every contact has the same law
   std::size_t count_ = 0;
   // Room for a padded last group.
