@@ -157,6 +157,12 @@ void MeshWallForces::run(std::size_t w, Wall& wall, Particles& p, const Material
         const auto i = static_cast<std::size_t>((*candidates)[q]);
         x[q - q0] = view.local(p.x[i]);
         r[q - q0] = p.radius[i];
+        // The slots' state, read by `take` once the block's closest points
+        // are found: fetched now, its four arrays' misses overlap that work.
+        for (int s = 0; s < K; ++s) {
+          __builtin_prefetch(&slots[s].touching[i]);
+          __builtin_prefetch(&slots[s].normal[i]);
+        }
       }
       mesh.contacts_among_block(x, r, q1 - q0, tris_[w].data(), tri_start_[w].data() + q0, block, K, count);
       for (std::size_t q = q0; q < q1; ++q)
