@@ -50,8 +50,9 @@ class MeshSurface {
   // returns how many were written to out (at most max_out).
   int contacts(const Vec3& x, double r, MeshContact* out, int max_out) const;
   // The same, testing only the triangles `tris` (ascending), as collected by
-  // near_triangles for a reach at least r: the step loop's fast path, which
-  // skips the bins.
+  // near_triangles for a reach at least r, skipping the bins: one sphere at a
+  // time, the reference that the step loop's contacts_among_block (below)
+  // must match to the bit (tests/mesh_query_test.cpp).
   int contacts_among(const Vec3& x, double r, const std::int32_t* tris, std::size_t count, MeshContact* out,
                      int max_out) const;
   // contacts_among for `spheres` spheres at once: sphere s (centre x[s],
