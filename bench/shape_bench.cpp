@@ -10,6 +10,7 @@
 #include "contact/contact_law.hpp"
 #include "core/rng.hpp"
 #include "shape/clump.hpp"
+#include "shape/growth_lanes.hpp"
 #include "shape/superquadric_contact.hpp"
 #include "shape/superquadric_wall.hpp"
 
@@ -118,6 +119,47 @@ void BM_SuperquadricPair(benchmark::State& state) {
 BENCHMARK(BM_SuperquadricPair)
     ->Args({200, 0})->Args({200, 1})->Args({455, 0})->Args({455, 1})->Args({1005, 0})->Args({1005, 1})
     ->ArgNames({"n100", "warm"});
+
+// The warm pairs of BM_SuperquadricPair through superquadric_contacts, a
+// batch of kLanes pairs per visit (the SIMD lanes, shape/growth_lanes.hpp);
+// items are pairs. The same poses and motion, so the two compare per pair.
+void BM_SuperquadricPairLanes(benchmark::State& state) {
+  PairSet s = near_contact_pairs(state.range(0) / 100.0);
+  std::vector<PairWarmStart> w(kPoses);
+  std::vector<PlacedSuperquadric> moved = s.b;
+  const Mat3 turn = to_matrix(from_axis_angle({0.3, 0.5, 0.8}, 2e-3));
+  for (int k = 0; k < kPoses; ++k) {
+    moved[k].rotation = turn * s.b[k].rotation;
+    moved[k].centre += Vec3{1e-6, 0, 0};
+    superquadric_contact(s.a[k], s.b[k], &w[k]);
+  }
+  std::vector<char> phase(kPoses / kLanes, 1);
+  PlacedSuperquadric b[kLanes];
+  PairWarmStart* wp[kLanes];
+  PairContact c[kLanes];
+  std::size_t k = 0;
+  double iterations = 0, calls = 0, scalar = 0;
+  for (auto _ : state) {
+    const std::size_t batch = k / kLanes;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      b[l] = phase[batch] ? moved[k + l] : s.b[k + l];
+      wp[l] = &w[k + l];
+    }
+    phase[batch] ^= 1;
+    superquadric_contacts(&s.a[k], b, wp, kLanes, c);
+    benchmark::DoNotOptimize(c);
+    for (const PairContact& x : c) {
+      iterations += x.counts.iterations;
+      scalar += !x.counts.on_lanes;
+    }
+    calls += kLanes;
+    k = (k + kLanes) % kPoses;
+  }
+  state.counters["newton_iterations"] = iterations / calls;
+  state.counters["scalar_share"] = scalar / calls;
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(kLanes));
+}
+BENCHMARK(BM_SuperquadricPairLanes)->Arg(200)->Arg(455)->Arg(1005)->ArgName("n100");
 
 void BM_SuperquadricSphere(benchmark::State& state) {
   const Superquadric sq = make_superquadric({1e-3, 1e-3, 1e-3}, state.range(0) / 100.0);

@@ -210,6 +210,40 @@ void ellipsoid(const A& a, const B& b, State& s, const Vec3& centre, double radi
   s = best;
 }
 
+// The contact from a solution in the body frame of superquadric a_world
+// (x the midway point, mu the multiplier, the gauges' values and gradients
+// there, b_centre b's centre in that frame), in the world; the warm start
+// keeps the solution.
+inline void contact_at(const PlacedSuperquadric& a_world, const Vec3& b_centre, const Vec3& x, double mu,
+                       double value_a, double value_b, const Vec3& grad_a, const Vec3& grad_b, bool separated,
+                       PairWarmStart* warm, PairContact& out) {
+  const Mat3& rot = a_world.rotation;
+  const Vec3 n = normalized(grad_b / norm(grad_b) - grad_a / norm(grad_a));  // normal_of()
+  const double sigma = std::max(value_a, value_b);
+  // Witness points by the homothety that maps the scaled bodies onto the real ones.
+  const Vec3 pa = x / sigma, pb = b_centre + (x - b_centre) / sigma;
+  out.normal = rot * n;
+  out.midway = a_world.centre + rot * x;
+  out.growth = sigma;
+  out.gauge_slope = norm(grad_a);
+  out.touching = !separated && sigma < 1;
+  out.point_i = a_world.centre + rot * pa;
+  out.point_j = a_world.centre + rot * pb;
+  out.overlap = dot(n, pb - pa);
+  // The midway point moved along the normal to halfway between the witness
+  // points: the sphere convention (r_i - delta/2 from i's centre), and where a
+  // flat face or a straight edge lets the witness points slide along it (their
+  // position there is fixed by round-off), X stays put.
+  out.point = a_world.centre + rot * (x + n * dot((pa + pb) * 0.5 - x, n));
+  if (warm) {
+    warm->has_midway = warm->has_normal = true;
+    warm->midway_in_i = x;
+    warm->normal_in_i = n;
+    warm->mu = mu;
+    warm->growth = sigma;
+  }
+}
+
 // The pair solver, in the body frame of superquadric a_world (b moved there),
 // results back in the world.
 template <class B>
@@ -272,29 +306,7 @@ PairContact solve(const PlacedSuperquadric& a_world, const B& b_world, PairWarmS
     ok = newton(a, b, s, kMaxPolish, 0.25 * size, counts, separated) || s.converged;
   }
   counts.converged = ok || separated;
-  const Vec3 n = normal_of(s);
-  const double sigma = std::max(s.a.value, s.b.value);
-  // Witness points by the homothety that maps the scaled bodies onto the real ones.
-  const Vec3 pa = s.x / sigma, pb = b.centre + (s.x - b.centre) / sigma;
-  out.normal = rot * n;
-  out.midway = a_world.centre + rot * s.x;
-  out.growth = sigma;
-  out.touching = !separated && sigma < 1;
-  out.point_i = a_world.centre + rot * pa;
-  out.point_j = a_world.centre + rot * pb;
-  out.overlap = dot(n, pb - pa);
-  // The midway point moved along the normal to halfway between the witness
-  // points: the sphere convention (r_i - delta/2 from i's centre), and where a
-  // flat face or a straight edge lets the witness points slide along it (their
-  // position there is fixed by round-off), X stays put.
-  out.point = a_world.centre + rot * (s.x + n * dot((pa + pb) * 0.5 - s.x, n));
-  if (warm) {
-    warm->has_midway = warm->has_normal = true;
-    warm->midway_in_i = s.x;
-    warm->normal_in_i = n;
-    warm->mu = s.mu;
-    warm->growth = sigma;
-  }
+  contact_at(a_world, b.centre, s.x, s.mu, s.a.value, s.b.value, s.a.grad, s.b.grad, separated, warm, out);
   return out;
 }
 

@@ -41,6 +41,7 @@
 // 29, 1981), which converges for every convex problem in a known number of
 // steps, then a Newton polish. Separated pairs leave early through a
 // separating-axis test on the current normal (cheapest with the warm start).
+#include <cstddef>
 #include <cstdint>
 
 #include "shape/convex_body.hpp"
@@ -54,6 +55,7 @@ struct NarrowPhaseCounts {
   std::int32_t evaluations = 0;  // gauge or support evaluations of either body
   std::int32_t fallback_iterations = 0;  // ellipsoid-method steps (0 unless Newton stalled)
   bool converged = true;         // false: the iteration caps were hit; the best point found is reported
+  bool on_lanes = false;         // solved on the SIMD lanes (superquadric_contacts)
 };
 
 // Kept by the caller per pair, from one step to the next (a small value):
@@ -76,6 +78,7 @@ struct PairContact {
   Vec3 point_i, point_j;
   double growth = 0;  // sigma* when touching (< 1); when not, a lower bound >= 1 on it from a separating axis (0: rejected by the bounding spheres)
   Vec3 midway;        // X
+  double gauge_slope = 0;  // |grad g_i| at X (i the superquadric), for the force's magnitude
   NarrowPhaseCounts counts;
 };
 
@@ -83,6 +86,21 @@ struct PairContact {
 PairContact superquadric_contact(const PlacedSuperquadric& i, const PlacedSuperquadric& j, PairWarmStart* warm);
 // Superquadric i against sphere j (swap and flip the normal for the other order).
 PairContact superquadric_sphere_contact(const PlacedSuperquadric& i, const PlacedSphere& j, PairWarmStart* warm);
+
+// Whether superquadric_contacts takes the pair i, j on the SIMD lanes
+// (shape/growth_lanes.hpp): two superquadrics of equal exponents (n1 = n2),
+// distinct centres, that touched at the last step (warm start).
+inline bool lanes_take(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& warm) {
+  return warm.has_midway && warm.growth < 1 && i.shape->equal_exponents && j.shape->equal_exponents &&
+         !(i.centre == j.centre);
+}
+// superquadric_contact(i[k], j[k], warm[k]) for k < count: the pairs that
+// lanes_take on the SIMD lanes, kLanes at a time (each the solution of the
+// same optimality conditions to the same tolerances, in other round-off), the
+// others and those the lanes give up on one by one. The bounding spheres of
+// every pair must overlap (the caller's broad phase).
+void superquadric_contacts(const PlacedSuperquadric* i, const PlacedSuperquadric* j, PairWarmStart* const* warm,
+                           std::size_t count, PairContact* out);
 
 // The contact with i and j exchanged: normal flipped, witness points swapped.
 inline PairContact swapped(PairContact c) {

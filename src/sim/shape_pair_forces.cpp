@@ -74,36 +74,66 @@ void ShapePairForces::remap(const std::vector<std::int64_t>& map) {
   remapped_ = true;
 }
 
-ShapePairForces::Result ShapePairForces::evaluate(const Particles& p, const Bodies& b,
-                                                  const std::vector<SpeciesShape>& shapes, const MaterialTable& m,
-                                                  Pair& pair, double history_dt, NarrowPhaseTally& tally) {
+void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
+                                     const MaterialTable& m, Pair* pairs, std::size_t count, double history_dt,
+                                     Result* results, NarrowPhaseTally& tally) {
+  // The pairs of superquadrics that touched at the last step wait in a batch
+  // for the SIMD lanes (superquadric_contacts); the others are taken at once.
+  PlacedSuperquadric lane_i[kLanes], lane_j[kLanes];
+  PairWarmStart* lane_warm[kLanes];
+  PairContact lane_contact[kLanes];
+  std::size_t lane_pair[kLanes];
+  std::size_t filled = 0;
+  auto flush = [&] {
+    superquadric_contacts(lane_i, lane_j, lane_warm, filled, lane_contact);
+    for (std::size_t l = 0; l < filled; ++l) {
+      tally.add(lane_contact[l].counts);
+      results[lane_pair[l]] = finish(p, b, shapes, m, pairs[lane_pair[l]], lane_contact[l], history_dt);
+    }
+    filled = 0;
+  };
+  for (std::size_t k = 0; k < count; ++k) {
+    Pair& pair = pairs[k];
+    const auto i = static_cast<std::size_t>(pair.key >> 32), j = static_cast<std::size_t>(pair.key & kLow);
+    const double reach = p.radius[i] + p.radius[j];  // bounding spheres
+    PairContact c;
+    if (norm2(p.x[i] - p.x[j]) < reach * reach) {
+      const bool si = p.shaped[i], sj = p.shaped[j];
+      if (si && sj) {
+        const PlacedSuperquadric a = placed(p, b, i), c_j = placed(p, b, j);
+        // The oriented boxes first: most bounding-sphere pairs of blocky
+        // particles stop here.
+        if (boxes_overlap(bounding_box(a), bounding_box(c_j))) {
+          if (lanes_take(a, c_j, pair.warm)) {
+            lane_i[filled] = a;
+            lane_j[filled] = c_j;
+            lane_warm[filled] = &pair.warm;
+            lane_pair[filled++] = k;
+            if (filled == kLanes) flush();
+            continue;
+          }
+          c = superquadric_contact(a, c_j, &pair.warm);
+          tally.add(c.counts);
+        }
+      } else if (si) {
+        c = superquadric_sphere_contact(placed(p, b, i), PlacedSphere{p.x[j], p.radius[j]}, &pair.warm);
+        tally.add(c.counts);
+      } else {
+        c = swapped(superquadric_sphere_contact(placed(p, b, j), PlacedSphere{p.x[i], p.radius[i]}, &pair.warm));
+        tally.add(c.counts);
+      }
+    }
+    results[k] = finish(p, b, shapes, m, pair, c, history_dt);
+  }
+  if (filled > 0) flush();
+}
+
+ShapePairForces::Result ShapePairForces::finish(const Particles& p, const Bodies& b,
+                                                const std::vector<SpeciesShape>& shapes, const MaterialTable& m,
+                                                Pair& pair, const PairContact& c, double history_dt) {
   Result out;
   const auto i = static_cast<std::size_t>(pair.key >> 32), j = static_cast<std::size_t>(pair.key & kLow);
-  const double reach = p.radius[i] + p.radius[j];  // bounding spheres
-  PairContact c;
-  // The narrow phase's first body: its gauge sets the force's magnitude.
-  PlacedSuperquadric first;
-  if (norm2(p.x[i] - p.x[j]) < reach * reach) {
-    const bool si = p.shaped[i], sj = p.shaped[j];
-    if (si && sj) {
-      const PlacedSuperquadric a = placed(p, b, i), c_j = placed(p, b, j);
-      // The oriented boxes first: most bounding-sphere pairs of blocky
-      // particles stop here.
-      if (boxes_overlap(bounding_box(a), bounding_box(c_j))) {
-        c = superquadric_contact(a, c_j, &pair.warm);
-        tally.add(c.counts);
-        first = a;
-      }
-    } else if (si) {
-      first = placed(p, b, i);
-      c = superquadric_sphere_contact(first, PlacedSphere{p.x[j], p.radius[j]}, &pair.warm);
-      tally.add(c.counts);
-    } else {
-      first = placed(p, b, j);
-      c = swapped(superquadric_sphere_contact(first, PlacedSphere{p.x[i], p.radius[i]}, &pair.warm));
-      tally.add(c.counts);
-    }
-  }
+  const double reach = p.radius[i] + p.radius[j];
   if (!c.touching) {
     if (pair.touching) pair.history = ContactHistory{};  // ended: forget its history
     pair.touching = 0;
@@ -116,7 +146,7 @@ ShapePairForces::Result ShapePairForces::evaluate(const Particles& p, const Bodi
   // The potential's overlap and the factor that makes its force a gradient
   // (header); 1 for two spheres.
   const double delta = (1 - c.growth) * pair.length;
-  const double kappa = pair.length * pair.warm.mu * norm(first.gauge_at(c.midway).grad);
+  const double kappa = pair.length * pair.warm.mu * c.gauge_slope;
   const int sp_i = p.species[i], sp_j = p.species[j];
   const PairParams& law = m.pair(sp_i, sp_j);
   const Vec3 cp = c.point;
@@ -180,7 +210,7 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
   // Each pair alone into its own result: any split gives the same numbers.
   parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
     const std::size_t lo = n * t / static_cast<std::size_t>(ranges), hi = n * (t + 1) / static_cast<std::size_t>(ranges);
-    for (std::size_t k = lo; k < hi; ++k) results_[k] = evaluate(p, b, shapes, m, pairs_[k], history_dt, thread_tally_[t]);
+    evaluate_range(p, b, shapes, m, pairs_.data() + lo, hi - lo, history_dt, results_.data() + lo, thread_tally_[t]);
   });
   for (const NarrowPhaseTally& t : thread_tally_) tally_.merge(t);
   // Added in pair order.
@@ -202,12 +232,14 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
 void ShapePairForces::census(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
                              const MaterialTable& m, std::vector<ContactRecord>& out) const {
   NarrowPhaseTally ignored;
-  for (const Pair& q : pairs_) {
-    Pair copy = q;
-    const Result r = evaluate(p, b, shapes, m, copy, 0.0, ignored);
+  std::vector<Pair> copies = pairs_;
+  std::vector<Result> results(copies.size());
+  evaluate_range(p, b, shapes, m, copies.data(), copies.size(), 0.0, results.data(), ignored);
+  for (std::size_t k = 0; k < copies.size(); ++k) {
+    const Result& r = results[k];
     if (!r.touching) continue;
-    out.push_back({static_cast<std::int32_t>(q.key >> 32), static_cast<std::int32_t>(q.key & kLow), r.point, r.normal,
-                   r.normal_force});
+    out.push_back({static_cast<std::int32_t>(copies[k].key >> 32), static_cast<std::int32_t>(copies[k].key & kLow),
+                   r.point, r.normal, r.normal_force});
   }
 }
 

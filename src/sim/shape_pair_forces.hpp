@@ -21,6 +21,11 @@
 // the force is not a gradient: elastic collisions of blocky particles then
 // gained or lost 0.1 to 1 % of their energy each.)
 //
+// The pairs of superquadrics that touched at the last step (most of a
+// settled bed's) go through the narrow phase kLanes at a time on the SIMD
+// lanes (superquadric_contacts); a pair's result does not depend on its
+// batch.
+//
 // Each pair keeps its tangential and rolling history and the narrow phase's
 // warm start, carried across rebuilds by pair key and across renumberings by
 // the slot map. The pairs are evaluated on all threads (each pair alone, into
@@ -99,9 +104,15 @@ class ShapePairForces {
   // Follow the neighbour list's last build: its shape pairs, with the
   // history of those that were there before.
   void follow(const NeighborList& nlist);
-  // One pair's contact on a copy of its state; null history_dt: forces only.
-  static Result evaluate(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                         const MaterialTable& m, Pair& pair, double history_dt, NarrowPhaseTally& tally);
+  // The contacts of pairs[0 .. count-1] into results[0 .. count-1], each
+  // pair alone (its narrow phase on the SIMD lanes or not, then its law);
+  // null history_dt: forces only.
+  static void evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
+                             const MaterialTable& m, Pair* pairs, std::size_t count, double history_dt,
+                             Result* results, NarrowPhaseTally& tally);
+  // One pair's law from its narrow phase's contact c.
+  static Result finish(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
+                       const MaterialTable& m, Pair& pair, const PairContact& c, double history_dt);
 
   std::vector<Pair> pairs_;
   std::uint64_t builds_seen_ = ~std::uint64_t{0};

@@ -1,0 +1,105 @@
+#pragma once
+// The natural logarithm and the exponential on every lane of a Lanes vector
+// (core/lanes.hpp), for the superquadric gauges on lanes (shape/
+// growth_lanes.cpp), whose powers |t|^p = exp(p log t) the library's pow
+// can only take one lane at a time.
+//
+// Both reduce the argument by the binary exponent and sum a short series,
+// the scheme of Cody & Waite (Software Manual for the Elementary Functions,
+// 1980) and of fdlibm's e_log.c and e_exp.c (Sun, 1993), written with
+// Taylor coefficients rather than minimax ones:
+//   log x = e ln 2 + 2 atanh(s),  x = 2^e m, m in [sqrt(1/2), sqrt(2)),
+//           s = (m - 1) / (m + 1), |s| <= 0.1716, 2 atanh s = 2 s (1 + s^2/3 + s^4/5 + ...);
+//   exp y = 2^k exp(r),  k = round(y / ln 2), r = y - k ln 2 (|r| <= ln 2 / 2),
+//           exp r = sum of r^j / j! for j <= 13,
+// with ln 2 split in a part whose products with k are exact and a remainder
+// (fdlibm's ln2_hi, ln2_lo). The truncated series terms are below 4e-17 of
+// the result; tests/lane_math_test.cpp checks both against the library to a
+// few units in the last place.
+//
+// Range: lane_log for x > 0 (x below the smallest normal double, zero
+// included, gives -infinity: the powers of such x underflow anyway);
+// lane_exp for y <= 709 (y below -708 gives 0: the smallest normal double is
+// exp(-708.4), and the gauges need no subnormal powers).
+#include <cstdint>
+
+#include "core/lanes.hpp"
+
+namespace demix {
+
+namespace lane_math_detail {
+using Doubles = double __attribute__((vector_size(sizeof(Lanes))));
+using Bits = std::int64_t __attribute__((vector_size(sizeof(Lanes))));
+inline constexpr double kLn2Hi = 6.93147180369123816490e-01;  // ln 2 to 32 bits: k ln2_hi is exact for |k| < 2^20
+inline constexpr double kLn2Lo = 1.90821492927058770002e-10;  // ln 2 - ln2_hi
+inline constexpr double kLog2E = 1.44269504088896338700e+00;
+inline constexpr double kSqrt2 = 1.41421356237309514547e+00;
+inline constexpr double kMinNormal = 2.2250738585072014e-308;
+}  // namespace lane_math_detail
+
+inline Lanes lane_log(const Lanes& x_lanes) {
+  using namespace lane_math_detail;
+  const Doubles x = static_cast<Doubles>(x_lanes);
+  const Bits bits = (Bits)x;  // GCC vector casts reinterpret the bits
+  Bits e = ((bits >> 52) & 0x7ff) - 1023;
+  const Bits mantissa_bits = (bits & 0x000fffffffffffffLL) | 0x3ff0000000000000LL;
+  Doubles m = (Doubles)mantissa_bits;  // in [1, 2)
+  const Bits big = m > kSqrt2;
+  m = big ? m * 0.5 : m;
+  e = big ? e + 1 : e;
+  const Doubles f = m - 1.0;  // exact (Sterbenz)
+  const Doubles s = f / (f + 2.0);
+  const Doubles z = s * s;
+  // (2 atanh s - 2 s) / (s z) = 2/3 + 2 z/5 + ... + 2 z^8/19, by Horner.
+  Doubles p = Doubles{} + 2.0 / 19;
+  p = p * z + 2.0 / 17;
+  p = p * z + 2.0 / 15;
+  p = p * z + 2.0 / 13;
+  p = p * z + 2.0 / 11;
+  p = p * z + 2.0 / 9;
+  p = p * z + 2.0 / 7;
+  p = p * z + 2.0 / 5;
+  p = p * z + 2.0 / 3;
+  const Doubles ed = __builtin_convertvector(e, Doubles);
+  Doubles r = ed * kLn2Hi + ((s * z * p + ed * kLn2Lo) + (s + s));
+  const Doubles minus_inf = Doubles{} - __builtin_inf();
+  r = x < kMinNormal ? minus_inf : r;
+  return Lanes(r);
+}
+
+inline Lanes lane_exp(const Lanes& y_lanes) {
+  using namespace lane_math_detail;
+  Doubles y = static_cast<Doubles>(y_lanes);
+  const Bits underflow = y < -708.0;
+  y = underflow ? Doubles{} : y;
+  // k = round(y / ln 2) by the shifter 1.5 * 2^52 (exact for |y / ln 2| < 2^51).
+  constexpr double kShift = 6755399441055744.0;
+  const Doubles kd = (y * kLog2E + kShift) - kShift;
+  const Doubles r = (y - kd * kLn2Hi) - kd * kLn2Lo;
+  // sum r^j / j!, j = 0 .. 13, by Horner.
+  Doubles p = Doubles{} + 1.0 / 6227020800.0;  // 1/13!
+  p = p * r + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  const Bits k = __builtin_convertvector(kd, Bits);
+  const Bits scale_bits = (k + 1023) << 52;  // 2^k, k in [-1022, 1023]
+  Doubles out = p * (Doubles)scale_bits;
+  out = underflow ? Doubles{} : out;
+  return Lanes(out);
+}
+
+// t^p on every lane for t in [0, 1] and p >= 1: exp(p log t), exactly 1 at
+// t = 1 and 0 at t = 0.
+inline Lanes lane_pow_unit(const Lanes& t, const Lanes& p) { return lane_exp(p * lane_log(t)); }
+
+}  // namespace demix

@@ -1,0 +1,258 @@
+#include "shape/growth_lanes.hpp"
+
+#include <algorithm>
+
+#include "core/lane_math.hpp"
+#include "shape/growth_distance.hpp"
+
+namespace demix::growth {
+namespace {
+
+using V3 = Vec3T<Lanes>;
+
+// A gauge with its gradient and Hessian (symmetric, all nine entries kept).
+struct GaugeLanes {
+  Lanes value;
+  V3 grad;
+  Lanes hess[3][3];
+  LaneMask undefined;  // the gauge's point was the body's centre
+};
+
+// The equal-exponent gauge N_p(v) of shape/lp_norm.hpp at the scaled point
+// v = (x/a, y/b, z/c), then back to the body frame's coordinates (grad by
+// D, Hessian D H D, D = diag(1/a, 1/b, 1/c)). The same formulas as
+// lp_norm<3>: the components divided by the largest before the powers, the
+// derivatives from the powers without more of them.
+GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p) {
+  GaugeLanes r;
+  const Lanes v[3] = {x.x * inv_axes.x, x.y * inv_axes.y, x.z * inv_axes.z};
+  Lanes av[3], pw[3];
+  for (int i = 0; i < 3; ++i) av[i] = lane_abs(v[i]);
+  const Lanes m = stdx::max(av[0], stdx::max(av[1], av[2]));
+  r.undefined = !(m > 0);
+  const Lanes inv_m = 1 / select(r.undefined, Lanes(1), m);
+  for (int i = 0; i < 3; ++i) pw[i] = lane_pow_unit(av[i] * inv_m, p);
+  const Lanes sum = pw[0] + pw[1] + pw[2];
+  const Lanes value = m * lane_exp(lane_log(sum) / p);
+  r.value = value;
+  const Lanes n_over_sum = value / sum;
+  const Lanes f = (p - 1) / value;
+  Lanes g[3], w2[3];
+  for (int i = 0; i < 3; ++i) {
+    const LaneMask positive = av[i] > 0;
+    const Lanes inv_av = select(positive, 1 / select(positive, av[i], Lanes(1)), Lanes(0));
+    g[i] = pw[i] * n_over_sum * inv_av;
+    // q_i^(p-2); where |v_i|^p underflowed (or v_i = 0), its limit for p = 2
+    // and 0 above (lp_norm takes a pow there: a term below 1e-300 of the sum).
+    w2[i] = select(pw[i] > 0, g[i] * value * inv_av, select(p == 2, Lanes(1), Lanes(0)));
+  }
+  const Lanes grad[3] = {select(v[0] < 0, -g[0], g[0]), select(v[1] < 0, -g[1], g[1]), select(v[2] < 0, -g[2], g[2])};
+  r.grad = {grad[0] * inv_axes.x, grad[1] * inv_axes.y, grad[2] * inv_axes.z};
+  const Lanes ia[3] = {inv_axes.x, inv_axes.y, inv_axes.z};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      Lanes h = -f * grad[i] * grad[j];
+      if (i == j) h += f * w2[i];
+      r.hess[i][j] = h * ia[i] * ia[j];
+    }
+  return r;
+}
+
+struct BodyLanes {
+  V3 inv_axes;
+  Lanes p;
+  // Only for b: its centre and axes in a's frame (rot[i][j]: body axis j's component i).
+  V3 centre;
+  Lanes rot[3][3];
+};
+
+// b's gauge at the a-frame point x: into b's body frame, then the gradient
+// and Hessian back (R g, R H R^T).
+GaugeLanes placed_gauge(const BodyLanes& b, const V3& x) {
+  const V3 d = x - b.centre;
+  V3 y;
+  for (int j = 0; j < 3; ++j) y[j] = b.rot[0][j] * d.x + b.rot[1][j] * d.y + b.rot[2][j] * d.z;
+  const GaugeLanes body = scaled_gauge(y, b.inv_axes, b.p);
+  GaugeLanes r;
+  r.value = body.value;
+  r.undefined = body.undefined;
+  for (int i = 0; i < 3; ++i)
+    r.grad[i] = b.rot[i][0] * body.grad.x + b.rot[i][1] * body.grad.y + b.rot[i][2] * body.grad.z;
+  Lanes rh[3][3];  // R H
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      rh[i][j] = b.rot[i][0] * body.hess[0][j] + b.rot[i][1] * body.hess[1][j] + b.rot[i][2] * body.hess[2][j];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r.hess[i][j] = rh[i][0] * b.rot[j][0] + rh[i][1] * b.rot[j][1] + rh[i][2] * b.rot[j][2];
+  return r;
+}
+
+struct StateLanes {
+  V3 x;
+  Lanes mu;
+  GaugeLanes a, b;
+  Lanes merit;
+  LaneMask converged, undefined;
+};
+
+inline Lanes norm_lanes(const V3& v) { return lane_sqrt(v.x * v.x + v.y * v.y + v.z * v.z); }
+
+// measure() of growth_distance.hpp on every lane.
+void measure_lanes(StateLanes& s) {
+  const V3 r = s.a.grad * s.mu + s.b.grad * (1 - s.mu);
+  const Lanes sg = s.mu * norm_lanes(s.a.grad) + (1 - s.mu) * norm_lanes(s.b.grad);
+  const Lanes gmax = stdx::max(s.a.value, s.b.value);
+  const Lanes angle = norm_lanes(r) / sg, equal = (s.a.value - s.b.value) / gmax;
+  s.merit = angle * angle + equal * equal;
+  s.converged = angle <= kTolAngle && lane_abs(equal) <= kTolEqual;
+}
+
+void evaluate_lanes(const BodyLanes& a, const BodyLanes& b, StateLanes& s) {
+  s.a = scaled_gauge(s.x, a.inv_axes, a.p);
+  s.b = placed_gauge(b, s.x);
+  s.undefined = s.a.undefined || s.b.undefined;
+  measure_lanes(s);
+}
+
+// Solves m z = rhs for the symmetric positive definite 4x4 m (lower triangle
+// used) by Cholesky's factorisation; a lane whose m is not numerically
+// positive definite gets NaN.
+void cholesky_solve4(const Lanes m[4][4], const Lanes rhs[4], Lanes z[4]) {
+  Lanes l[4][4];
+  for (int j = 0; j < 4; ++j) {
+    Lanes d = m[j][j];
+    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
+    l[j][j] = lane_sqrt(select(d > 0, d, Lanes(std::nan(""))));
+    const Lanes inv = 1 / l[j][j];
+    for (int i = j + 1; i < 4; ++i) {
+      Lanes s = m[i][j];
+      for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k];
+      l[i][j] = s * inv;
+    }
+  }
+  Lanes y[4];
+  for (int i = 0; i < 4; ++i) {
+    Lanes s = rhs[i];
+    for (int k = 0; k < i; ++k) s -= l[i][k] * y[k];
+    y[i] = s / l[i][i];
+  }
+  for (int i = 3; i >= 0; --i) {
+    Lanes s = y[i];
+    for (int k = i + 1; k < 4; ++k) s -= l[k][i] * z[k];
+    z[i] = s / l[i][i];
+  }
+}
+
+template <class F>
+Lanes lanes_of(int count, F f) {
+  alignas(64) double v[kLanes];
+  for (int l = 0; l < static_cast<int>(kLanes); ++l) v[l] = f(std::min(l, count - 1));  // padding repeats the last pair
+  return Lanes(v, stdx::vector_aligned);
+}
+
+}  // namespace
+
+void solve_on_lanes(const LanePair* pairs, int count, LaneSolution* out) {
+  BodyLanes a, b;
+  for (int i = 0; i < 3; ++i) {
+    a.inv_axes[i] = lanes_of(count, [&](int l) { return pairs[l].a->inv_half_axes[i]; });
+    b.inv_axes[i] = lanes_of(count, [&](int l) { return pairs[l].b->inv_half_axes[i]; });
+    b.centre[i] = lanes_of(count, [&](int l) { return pairs[l].b_centre[i]; });
+    for (int j = 0; j < 3; ++j) b.rot[i][j] = lanes_of(count, [&](int l) { return pairs[l].b_rotation(i, j); });
+  }
+  a.p = lanes_of(count, [&](int l) { return pairs[l].a->n1; });
+  b.p = lanes_of(count, [&](int l) { return pairs[l].b->n1; });
+  // The step cap and the positions' scale against the multiplier, as in solve().
+  const Lanes length =
+      lanes_of(count, [&](int l) { return 0.25 * std::min(pairs[l].a->bounding_radius, pairs[l].b->bounding_radius); });
+  StateLanes s;
+  for (int i = 0; i < 3; ++i) s.x[i] = lanes_of(count, [&](int l) { return pairs[l].midway[i]; });
+  s.mu = lanes_of(count, [&](int l) { return pairs[l].mu; });
+  evaluate_lanes(a, b, s);
+  LaneMask failed = s.undefined;
+  LaneMask active = !s.converged && !failed;
+  Lanes iterations(0), evaluations(2);
+  for (int it = 0; it < kLaneIterations && any_lane(active); ++it) {
+    // The scalar solver tries a separation proof here; the lanes leave it to it.
+    failed = failed || (active && stdx::max(s.a.value, s.b.value) > 1);
+    active = active && !failed;
+    iterations += select(active, Lanes(1), Lanes(0));
+    // Weighted residual and Jacobian, as newton() builds them.
+    const Lanes sg = s.mu * norm_lanes(s.a.grad) + (1 - s.mu) * norm_lanes(s.b.grad);
+    const Lanes gmax = stdx::max(s.a.value, s.b.value);
+    const Lanes inv_sg = 1 / sg, inv_gmax = 1 / gmax;
+    Lanes jac[4][4], f[4];
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) jac[i][j] = (s.a.hess[i][j] * s.mu + s.b.hess[i][j] * (1 - s.mu)) * length * inv_sg;
+      const Lanes d = s.a.grad[i] - s.b.grad[i];
+      jac[i][3] = d * inv_sg;
+      jac[3][i] = d * length * inv_gmax;
+      f[i] = (s.a.grad[i] * s.mu + s.b.grad[i] * (1 - s.mu)) * inv_sg;
+    }
+    jac[3][3] = Lanes(0);
+    f[3] = (s.a.value - s.b.value) * inv_gmax;
+    Lanes m[4][4], rhs[4], trace(0);
+    for (int i = 0; i < 4; ++i) {
+      Lanes jtf(0);
+      for (int k = 0; k < 4; ++k) jtf += jac[k][i] * f[k];
+      rhs[i] = -jtf;
+      for (int j = 0; j <= i; ++j) {
+        Lanes v(0);
+        for (int k = 0; k < 4; ++k) v += jac[k][i] * jac[k][j];
+        m[i][j] = v;
+      }
+      trace += m[i][i];
+    }
+    const Lanes lambda = 1e-14 * trace;
+    for (int i = 0; i < 4; ++i) m[i][i] += lambda;
+    Lanes dz[4];
+    cholesky_solve4(m, rhs, dz);
+    V3 dx{dz[0] * length, dz[1] * length, dz[2] * length};
+    Lanes dmu = dz[3];
+    const Lanes len = norm_lanes(dx);
+    const Lanes shrink = select(len > length, length / len, Lanes(1));
+    dx *= shrink;
+    dmu *= shrink;
+    StateLanes trial;
+    trial.x = s.x + dx;
+    trial.mu = stdx::clamp(s.mu + dmu, Lanes(1e-9), Lanes(1 - 1e-9));
+    evaluate_lanes(a, b, trial);
+    evaluations += select(active, Lanes(2), Lanes(0));
+    const V3 rt = trial.a.grad * trial.mu + trial.b.grad * (1 - trial.mu);
+    const Lanes et = (trial.a.value - trial.b.value) * inv_gmax;
+    const Lanes merit = (rt.x * rt.x + rt.y * rt.y + rt.z * rt.z) * (inv_sg * inv_sg) + et * et;
+    // A NaN anywhere (a failed factorisation, an undefined gauge) fails the test.
+    const LaneMask accepted = active && !trial.undefined && (merit < s.merit || trial.converged) && merit == merit;
+    failed = failed || (active && !accepted);
+    // The accepted lanes move on; the others keep their state.
+    s.x = select(accepted, trial.x, s.x);
+    s.mu = select(accepted, trial.mu, s.mu);
+    s.a.value = select(accepted, trial.a.value, s.a.value);
+    s.b.value = select(accepted, trial.b.value, s.b.value);
+    s.a.grad = select(accepted, trial.a.grad, s.a.grad);
+    s.b.grad = select(accepted, trial.b.grad, s.b.grad);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        s.a.hess[i][j] = select(accepted, trial.a.hess[i][j], s.a.hess[i][j]);
+        s.b.hess[i][j] = select(accepted, trial.b.hess[i][j], s.b.hess[i][j]);
+      }
+    s.merit = select(accepted, trial.merit, s.merit);
+    s.converged = (accepted && trial.converged) || (!accepted && s.converged);
+    active = active && accepted && !s.converged;
+  }
+  const LaneMask solved = s.converged && !failed;
+  for (int l = 0; l < count; ++l) {
+    LaneSolution& o = out[l];
+    o.solved = solved[l];
+    o.x = {s.x.x[l], s.x.y[l], s.x.z[l]};
+    o.mu = s.mu[l];
+    o.value_a = s.a.value[l];
+    o.value_b = s.b.value[l];
+    o.grad_a = {s.a.grad.x[l], s.a.grad.y[l], s.a.grad.z[l]};
+    o.grad_b = {s.b.grad.x[l], s.b.grad.y[l], s.b.grad.z[l]};
+    o.iterations = static_cast<int>(iterations[l]);
+    o.evaluations = static_cast<int>(evaluations[l]);
+  }
+}
+
+}  // namespace demix::growth

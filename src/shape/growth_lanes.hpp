@@ -1,0 +1,54 @@
+#pragma once
+// The growth-distance Newton iteration of shape/growth_distance.hpp on SIMD
+// lanes: kLanes superquadric pairs at once, one pair per lane, for the pairs
+// of a settled bed, which touched at the last step and start from that
+// step's solution (the warm start).
+//
+// Why: a pair's iteration is a chain of small dependent steps (three powers
+// per gauge, a 4x4 solve) that one pair at a time cannot spread over the
+// vector units; the library's pow takes one value at a time. Here every
+// operation works on all lanes, the powers through core/lane_math.hpp.
+//
+// What a lane does is the scalar solver's Newton step with its first
+// (smallest) regularisation: the same weighted residual, Jacobian, step cap,
+// acceptance test and convergence test (kTolAngle, kTolEqual), solved by a
+// Cholesky factorisation of J^T J + lambda I, which is symmetric positive
+// definite (the scalar solver takes Gaussian elimination with pivoting).
+// A lane stops when it converges. It gives up, and the pair goes to the
+// scalar solver (with its regularisation ladder, line search, separation
+// proofs and fallback), when a full step does not lower the residual, when
+// a point's gauge is not defined there, when either gauge exceeds 1 (the
+// pair may have come apart: the scalar solver proves it), or after
+// kLaneIterations. A lane's arithmetic never involves another lane, so a
+// pair's result does not depend on which pairs share its batch.
+#include "core/lanes.hpp"
+#include "core/mat3.hpp"
+#include "shape/superquadric.hpp"
+
+namespace demix::growth {
+
+inline constexpr int kLaneIterations = 8;
+
+struct LanePair {
+  const Superquadric* a = nullptr;  // the first body, in whose frame the pair is solved
+  const Superquadric* b = nullptr;
+  Vec3 b_centre;                       // in a's frame
+  Mat3 b_rotation = Mat3::identity();  // b's body axes in a's frame
+  Vec3 midway;                         // the warm start, in a's frame
+  double mu = 0.5;
+};
+
+struct LaneSolution {
+  bool solved = false;  // converged on the lanes; otherwise the scalar solver takes the pair
+  Vec3 x;               // the midway point, in a's frame
+  double mu = 0.5;
+  double value_a = 0, value_b = 0;  // the gauges at x
+  Vec3 grad_a, grad_b;              // their gradients, in a's frame
+  int iterations = 0, evaluations = 0;
+};
+
+// Solves pairs[0 .. count-1], count <= kLanes; both bodies of every pair have
+// equal exponents (n1 = n2).
+void solve_on_lanes(const LanePair* pairs, int count, LaneSolution* out);
+
+}  // namespace demix::growth

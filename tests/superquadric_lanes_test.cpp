@@ -1,0 +1,174 @@
+// Superquadric pairs on the SIMD lanes (superquadric_contacts,
+// shape/growth_lanes.hpp) against the scalar solver from the same warm
+// start: the same contact to the solver's tolerances over random poses and
+// shapes one step after they touched, most of them solved on the lanes, the
+// others (the lanes gave up) the scalar's to the bit; a pair's result does
+// not depend on its batch; the sphere limit is the sphere contact.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
+#include "core/lanes.hpp"
+#include "core/rng.hpp"
+#include "shape/superquadric_contact.hpp"
+
+namespace demix {
+namespace {
+
+Vec3 random_unit(Rng& rng) { return normalized(Vec3{rng.normal(), rng.normal(), rng.normal()}); }
+
+// Pairs that touched at the last step (their warm starts kept) and have moved
+// by one step since: random half-axes, a random pose, an overlap of up to 8 %
+// of the touching distance (or a gap of 2 %, so some come apart).
+struct WarmPairs {
+  std::vector<Superquadric> shapes;
+  std::vector<PlacedSuperquadric> a, b;
+  std::vector<PairWarmStart> warm;
+};
+
+WarmPairs warm_pairs(double n, int count, std::uint64_t seed) {
+  Rng rng(seed);
+  WarmPairs w;
+  w.shapes.reserve(2 * static_cast<std::size_t>(count));
+  for (int k = 0; k < count; ++k) {
+    w.shapes.push_back(make_superquadric({rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5)}, n));
+    w.shapes.push_back(make_superquadric({rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5)}, n));
+  }
+  for (int k = 0; k < count; ++k) {
+    const PlacedSuperquadric a = place(w.shapes[2 * k], {0, 0, 0}, random_orientation(rng));
+    PlacedSuperquadric b = place(w.shapes[2 * k + 1], random_unit(rng) * 2, random_orientation(rng));
+    // Moved in close enough to overlap, the growth distance is exact and scales with distance.
+    const Vec3 u = normalized(b.centre);
+    PlacedSuperquadric close = b;
+    close.centre = u * 0.1;
+    const double sigma = superquadric_contact(a, close, nullptr).growth / 0.1;
+    b.centre = u * ((1 - rng.uniform(0.0, 0.08)) / sigma);
+    PairWarmStart warm;
+    superquadric_contact(a, b, &warm);
+    // One step later: b moved and turned a little.
+    b.centre += random_unit(rng) * rng.uniform(0.0, 2e-3);
+    b.rotation = to_matrix(from_axis_angle(random_unit(rng), 2e-3)) * b.rotation;
+    w.a.push_back(a);
+    w.b.push_back(b);
+    w.warm.push_back(warm);
+  }
+  return w;
+}
+
+std::vector<PairContact> on_lanes(const WarmPairs& w, std::vector<PairWarmStart>& warm) {
+  std::vector<PairWarmStart*> wp;
+  for (PairWarmStart& x : warm) wp.push_back(&x);
+  std::vector<PairContact> out(w.a.size());
+  superquadric_contacts(w.a.data(), w.b.data(), wp.data(), w.a.size(), out.data());
+  return out;
+}
+
+bool same_bits(const PairContact& x, const PairContact& y) {
+  return x.touching == y.touching && std::memcmp(&x.normal, &y.normal, sizeof(Vec3)) == 0 &&
+         std::memcmp(&x.point, &y.point, sizeof(Vec3)) == 0 &&
+         std::memcmp(&x.overlap, &y.overlap, sizeof(double)) == 0 &&
+         std::memcmp(&x.growth, &y.growth, sizeof(double)) == 0;
+}
+
+TEST(SuperquadricLanes, LanesGiveTheScalarSolversContact) {
+  for (const double n : {2.0, 4.55, 10.05}) {
+    const int count = 1000;
+    const WarmPairs w = warm_pairs(n, count, 21);
+    std::vector<PairWarmStart> lane_warm = w.warm, scalar_warm = w.warm;
+    const std::vector<PairContact> lanes = on_lanes(w, lane_warm);
+    int solved = 0, touching = 0;
+    for (int k = 0; k < count; ++k) {
+      const PairContact s = superquadric_contact(w.a[k], w.b[k], &scalar_warm[k]);
+      const PairContact& l = lanes[k];
+      const double size = std::max(w.a[k].bounding_radius(), w.b[k].bounding_radius());
+      ASSERT_EQ(l.touching, s.touching) << n << " " << k;
+      if (!l.counts.on_lanes) {
+        // Given up on the lanes: the scalar solver's own result.
+        EXPECT_TRUE(same_bits(l, s)) << n << " " << k;
+        continue;
+      }
+      ++solved;
+      touching += l.touching;
+      EXPECT_TRUE(l.counts.converged);
+      // Both met the convergence test: sigma to ~1e-13, the normal to the
+      // angle tolerance (its conditioning along a flat face allows 1e-9).
+      EXPECT_NEAR(l.growth, s.growth, 1e-12) << n << " " << k;
+      EXPECT_LT(norm(l.normal - s.normal), 1e-9) << n << " " << k;
+      EXPECT_NEAR(l.overlap, s.overlap, 1e-11 * size) << n << " " << k;
+      // The point along a flat face is fixed only by round-off (the warm and
+      // cold scalar solutions differ as much: superquadric_contact_test).
+      EXPECT_LT(norm(l.point - s.point), 1e-6 * size) << n << " " << k;
+      EXPECT_NEAR(l.gauge_slope, s.gauge_slope, 1e-9 * s.gauge_slope) << n << " " << k;
+      EXPECT_LE(l.counts.iterations, 8);
+    }
+    // Measured (seed 21): 996, 994 and 994 of the 1,000 pairs solved on the
+    // lanes for n = 2, 4.55 and 10.05; those that leave came apart or stalled.
+    EXPECT_GT(solved, 0.9 * count) << n;
+    EXPECT_GT(touching, 0.8 * count) << n;
+    RecordProperty("solved_on_lanes_n" + std::to_string(static_cast<int>(n * 100)), solved);
+  }
+}
+
+TEST(SuperquadricLanes, APairsResultDoesNotDependOnItsBatch) {
+  const WarmPairs w = warm_pairs(4.55, 203, 22);
+  std::vector<PairWarmStart> warm = w.warm;
+  const std::vector<PairContact> all = on_lanes(w, warm);
+  // The same pairs in reverse order, in batches of three.
+  for (std::size_t k = 0; k < w.a.size(); k += 3) {
+    const std::size_t first = w.a.size() - std::min(w.a.size(), k + 3), last = w.a.size() - k;
+    std::vector<PlacedSuperquadric> a, b;
+    std::vector<PairWarmStart> ws;
+    for (std::size_t i = last; i-- > first;) {
+      a.push_back(w.a[i]);
+      b.push_back(w.b[i]);
+      ws.push_back(w.warm[i]);
+    }
+    std::vector<PairWarmStart*> wp;
+    for (PairWarmStart& x : ws) wp.push_back(&x);
+    std::vector<PairContact> out(a.size());
+    superquadric_contacts(a.data(), b.data(), wp.data(), a.size(), out.data());
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      const std::size_t original = last - 1 - i;
+      EXPECT_TRUE(same_bits(out[i], all[original])) << original;
+      EXPECT_EQ(std::memcmp(&ws[i].midway_in_i, &warm[original].midway_in_i, sizeof(Vec3)), 0) << original;
+    }
+  }
+}
+
+// n = 2, a = b = c: the sphere contact (overlap, normal, point r_i - delta/2
+// from i's centre) to 1e-9 relative, as the scalar solver gives it.
+TEST(SuperquadricLanes, SphereLimitGivesTheSphereContact) {
+  Rng rng(23);
+  const double ri = 1e-3, rj = 0.7e-3;
+  const Superquadric si = make_superquadric({ri, ri, ri}, 2.0), sj = make_superquadric({rj, rj, rj}, 2.0);
+  std::vector<PlacedSuperquadric> a, b;
+  std::vector<PairWarmStart> warm;
+  for (std::size_t k = 0; k < 3 * kLanes; ++k) {
+    const Vec3 u = random_unit(rng);
+    a.push_back(place(si, {0, 0, 0}, random_orientation(rng)));
+    b.push_back(place(sj, u * ((ri + rj) * (1 - 0.01 * rng.uniform(0.1, 1))), random_orientation(rng)));
+    PairWarmStart w;
+    superquadric_contact(a.back(), b.back(), &w);
+    b.back().centre += random_unit(rng) * 1e-6;  // one step of motion
+    warm.push_back(w);
+  }
+  std::vector<PairWarmStart*> wp;
+  for (PairWarmStart& x : warm) wp.push_back(&x);
+  std::vector<PairContact> out(a.size());
+  superquadric_contacts(a.data(), b.data(), wp.data(), a.size(), out.data());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const Vec3 d = a[k].centre - b[k].centre;
+    const double dist = norm(d), delta = ri + rj - dist;
+    const Vec3 n = d / dist;
+    ASSERT_TRUE(out[k].touching);
+    EXPECT_TRUE(out[k].counts.on_lanes) << k;
+    EXPECT_NEAR(out[k].overlap, delta, 1e-9 * delta) << k;
+    EXPECT_LT(norm(out[k].normal - n), 1e-9) << k;
+    EXPECT_LT(norm(out[k].point - (a[k].centre - n * (ri - 0.5 * delta))), 1e-9 * ri) << k;
+  }
+}
+
+}  // namespace
+}  // namespace demix
