@@ -21,14 +21,14 @@ Vec3 random_unit(Rng& rng) { return normalized(Vec3{rng.normal(), rng.normal(), 
 
 // Pairs that touched at the last step (their warm starts kept) and have moved
 // by one step since: random half-axes, a random pose, an overlap of up to 8 %
-// of the touching distance (or a gap of 2 %, so some come apart).
+// of the touching distance (by default; a negative overlap is a gap).
 struct WarmPairs {
   std::vector<Superquadric> shapes;
   std::vector<PlacedSuperquadric> a, b;
   std::vector<PairWarmStart> warm;
 };
 
-WarmPairs warm_pairs(double n, int count, std::uint64_t seed) {
+WarmPairs warm_pairs(double n, int count, std::uint64_t seed, double least_overlap = 0, double most_overlap = 0.08) {
   Rng rng(seed);
   WarmPairs w;
   w.shapes.reserve(2 * static_cast<std::size_t>(count));
@@ -44,7 +44,7 @@ WarmPairs warm_pairs(double n, int count, std::uint64_t seed) {
     PlacedSuperquadric close = b;
     close.centre = u * 0.1;
     const double sigma = superquadric_contact(a, close, nullptr).growth / 0.1;
-    b.centre = u * ((1 - rng.uniform(0.0, 0.08)) / sigma);
+    b.centre = u * ((1 - rng.uniform(least_overlap, most_overlap)) / sigma);
     PairWarmStart warm;
     superquadric_contact(a, b, &warm);
     // One step later: b moved and turned a little.
@@ -108,6 +108,38 @@ TEST(SuperquadricLanes, LanesGiveTheScalarSolversContact) {
     EXPECT_GT(solved, 0.9 * count) << n;
     EXPECT_GT(touching, 0.8 * count) << n;
     RecordProperty("solved_on_lanes_n" + std::to_string(static_cast<int>(n * 100)), solved);
+  }
+}
+
+// Pairs apart at the last step (a gap of up to 5 % of the touching distance,
+// moved by a step since): the lanes test the last step's axis; where it still
+// separates them they are apart as the scalar solver finds them, with the
+// same lower bound on sigma*; the others (now touching, or the axis no
+// longer separating) are the scalar solver's to the bit.
+TEST(SuperquadricLanes, PairsApartAtTheLastStepKeepTheirSeparatingAxis) {
+  for (const double n : {2.0, 4.55, 10.05}) {
+    const int count = 1000;
+    const WarmPairs w = warm_pairs(n, count, 24, -0.05, -0.001);
+    std::vector<PairWarmStart> lane_warm = w.warm, scalar_warm = w.warm;
+    const std::vector<PairContact> lanes = on_lanes(w, lane_warm);
+    int proved = 0;
+    for (int k = 0; k < count; ++k) {
+      ASSERT_FALSE(w.warm[k].has_midway && w.warm[k].growth < 1) << k;  // apart at the last step
+      const PairContact s = superquadric_contact(w.a[k], w.b[k], &scalar_warm[k]);
+      const PairContact& l = lanes[k];
+      ASSERT_EQ(l.touching, s.touching) << n << " " << k;
+      if (!l.counts.on_lanes) {
+        EXPECT_TRUE(same_bits(l, s) || (!l.touching && l.growth == 0)) << n << " " << k;  // or the boxes apart
+        continue;
+      }
+      ++proved;
+      EXPECT_FALSE(l.touching);
+      EXPECT_NEAR(l.growth, s.growth, 1e-13 * s.growth) << n << " " << k;
+      EXPECT_EQ(std::memcmp(&l.normal, &s.normal, sizeof(Vec3)), 0) << n << " " << k;  // the same axis
+    }
+    // Measured (seed 24): 987, 978 and 990 of 1,000 for n = 2, 4.55, 10.05.
+    EXPECT_GT(proved, 0.9 * count) << n;
+    RecordProperty("proved_apart_n" + std::to_string(static_cast<int>(n * 100)), proved);
   }
 }
 

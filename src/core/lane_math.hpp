@@ -11,7 +11,7 @@
 //   log x = e ln 2 + 2 atanh(s),  x = 2^e m, m in [sqrt(1/2), sqrt(2)),
 //           s = (m - 1) / (m + 1), |s| <= 0.1716, 2 atanh s = 2 s (1 + s^2/3 + s^4/5 + ...);
 //   exp y = 2^k exp(r),  k = round(y / ln 2), r = y - k ln 2 (|r| <= ln 2 / 2),
-//           exp r = sum of r^j / j! for j <= 13,
+//           exp r = sum of r^j / j! for j <= 13 (both series by Estrin's scheme),
 // with ln 2 split in a part whose products with k are exact and a remainder
 // (fdlibm's ln2_hi, ln2_lo). The truncated series terms are below 4e-17 of
 // the result; tests/lane_math_test.cpp checks both against the library to a
@@ -50,16 +50,13 @@ inline Lanes lane_log(const Lanes& x_lanes) {
   const Doubles f = m - 1.0;  // exact (Sterbenz)
   const Doubles s = f / (f + 2.0);
   const Doubles z = s * s;
-  // (2 atanh s - 2 s) / (s z) = 2/3 + 2 z/5 + ... + 2 z^8/19, by Horner.
-  Doubles p = Doubles{} + 2.0 / 19;
-  p = p * z + 2.0 / 17;
-  p = p * z + 2.0 / 15;
-  p = p * z + 2.0 / 13;
-  p = p * z + 2.0 / 11;
-  p = p * z + 2.0 / 9;
-  p = p * z + 2.0 / 7;
-  p = p * z + 2.0 / 5;
-  p = p * z + 2.0 / 3;
+  // (2 atanh s - 2 s) / (s z) = 2/3 + 2 z/5 + ... + 2 z^8/19, by Estrin's
+  // scheme (pairs of terms, then pairs of pairs: a shorter chain of
+  // dependent operations than Horner's, which is what a single call waits on).
+  const Doubles z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
+  const Doubles p01 = 2.0 / 3 + z * (2.0 / 5), p23 = 2.0 / 7 + z * (2.0 / 9);
+  const Doubles p45 = 2.0 / 11 + z * (2.0 / 13), p67 = 2.0 / 15 + z * (2.0 / 17);
+  const Doubles p = (p01 + z2 * p23) + z4 * (p45 + z2 * p67) + z8 * (2.0 / 19);
   const Doubles ed = __builtin_convertvector(e, Doubles);
   Doubles r = ed * kLn2Hi + ((s * z * p + ed * kLn2Lo) + (s + s));
   const Doubles minus_inf = Doubles{} - __builtin_inf();
@@ -76,21 +73,12 @@ inline Lanes lane_exp(const Lanes& y_lanes) {
   constexpr double kShift = 6755399441055744.0;
   const Doubles kd = (y * kLog2E + kShift) - kShift;
   const Doubles r = (y - kd * kLn2Hi) - kd * kLn2Lo;
-  // sum r^j / j!, j = 0 .. 13, by Horner.
-  Doubles p = Doubles{} + 1.0 / 6227020800.0;  // 1/13!
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
+  // sum r^j / j!, j = 0 .. 13, by Estrin's scheme.
+  const Doubles r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+  const Doubles c01 = 1.0 + r, c23 = 0.5 + r * (1.0 / 6), c45 = 1.0 / 24 + r * (1.0 / 120);
+  const Doubles c67 = 1.0 / 720 + r * (1.0 / 5040), c89 = 1.0 / 40320 + r * (1.0 / 362880);
+  const Doubles c1011 = 1.0 / 3628800 + r * (1.0 / 39916800), c1213 = 1.0 / 479001600 + r * (1.0 / 6227020800.0);
+  const Doubles p = ((c01 + r2 * c23) + r4 * (c45 + r2 * c67)) + r8 * ((c89 + r2 * c1011) + r4 * c1213);
   const Bits k = __builtin_convertvector(kd, Bits);
   const Bits scale_bits = (k + 1023) << 52;  // 2^k, k in [-1022, 1023]
   Doubles out = p * (Doubles)scale_bits;

@@ -210,6 +210,20 @@ void ellipsoid(const A& a, const B& b, State& s, const Vec3& centre, double radi
   s = best;
 }
 
+// The pair proved apart on the axis n (a's frame; hsum <= gap, as solve()
+// and separation_on_lanes test it): not touching, the normal, and gap / hsum
+// as the lower bound on sigma* it proves; the warm start keeps the axis.
+inline void apart_on_axis(const Mat3& rot, const Vec3& n, double hsum, double gap, PairWarmStart* warm,
+                          PairContact& out) {
+  out.normal = rot * n;
+  out.growth = gap / hsum;
+  if (warm) {
+    warm->normal_in_i = n;
+    warm->has_normal = true;
+    warm->growth = out.growth;
+  }
+}
+
 // The contact from a solution in the body frame of superquadric a_world
 // (x the midway point, mu the multiplier, the gauges' values and gradients
 // there, b_centre b's centre in that frame), in the world; the warm start
@@ -264,13 +278,7 @@ PairContact solve(const PlacedSuperquadric& a_world, const B& b_world, PairWarmS
     const double hsum = a.support_about_centre(-n) + b.support_about_centre(n);
     const double gap = -dot(n, b.centre);  // n . (c_a - c_b)
     if (hsum <= gap) {
-      out.normal = rot * n;
-      out.growth = gap / hsum;  // a lower bound on sigma*
-      if (warm) {
-        warm->normal_in_i = n;
-        warm->has_normal = true;
-        warm->growth = out.growth;
-      }
+      apart_on_axis(rot, n, hsum, gap, warm, out);
       return out;
     }
   }

@@ -150,7 +150,39 @@ Lanes lanes_of(int count, F f) {
   return Lanes(v, stdx::vector_aligned);
 }
 
+// The support function about the centre, h(u) = N_q(a u_x, b u_y, c u_z),
+// q = n / (n - 1), as support() of shape/superquadric.cpp (body frame).
+Lanes support_lanes(const V3& u, const V3& half_axes, const Lanes& q) {
+  const Lanes av[3] = {lane_abs(u.x * half_axes.x), lane_abs(u.y * half_axes.y), lane_abs(u.z * half_axes.z)};
+  const Lanes m = stdx::max(av[0], stdx::max(av[1], av[2]));
+  const Lanes inv_m = 1 / select(m > 0, m, Lanes(1));
+  const Lanes sum = lane_pow_unit(av[0] * inv_m, q) + lane_pow_unit(av[1] * inv_m, q) + lane_pow_unit(av[2] * inv_m, q);
+  return select(m > 0, m * lane_exp(lane_log(sum) / q), Lanes(0));
+}
+
 }  // namespace
+
+void separation_on_lanes(const LanePair* pairs, const Vec3* normals, int count, double* hsum, double* gap) {
+  V3 n, axes_a, axes_b, centre;
+  Lanes rot[3][3];
+  for (int i = 0; i < 3; ++i) {
+    n[i] = lanes_of(count, [&](int l) { return normals[l][i]; });
+    axes_a[i] = lanes_of(count, [&](int l) { return pairs[l].a->half_axes[i]; });
+    axes_b[i] = lanes_of(count, [&](int l) { return pairs[l].b->half_axes[i]; });
+    centre[i] = lanes_of(count, [&](int l) { return pairs[l].b_centre[i]; });
+    for (int j = 0; j < 3; ++j) rot[i][j] = lanes_of(count, [&](int l) { return pairs[l].b_rotation(i, j); });
+  }
+  const Lanes qa = lanes_of(count, [&](int l) { return pairs[l].a->q1; });
+  const Lanes qb = lanes_of(count, [&](int l) { return pairs[l].b->q1; });
+  V3 nb;  // n in b's body frame
+  for (int j = 0; j < 3; ++j) nb[j] = rot[0][j] * n.x + rot[1][j] * n.y + rot[2][j] * n.z;
+  const Lanes h = support_lanes(-n, axes_a, qa) + support_lanes(nb, axes_b, qb);
+  const Lanes g = -(n.x * centre.x + n.y * centre.y + n.z * centre.z);
+  for (int l = 0; l < count; ++l) {
+    hsum[l] = h[l];
+    gap[l] = g[l];
+  }
+}
 
 void solve_on_lanes(const LanePair* pairs, int count, LaneSolution* out) {
   BodyLanes a, b;

@@ -51,4 +51,11 @@ struct LaneSolution {
 // equal exponents (n1 = n2).
 void solve_on_lanes(const LanePair* pairs, int count, LaneSolution* out);
 
+// The separating-axis test of solve() on the lanes, for pairs apart at the
+// last step: on the last step's normal n (a's frame, from b towards a) the
+// projections' reach hsum = h_a(-n) + h_b(n) and the centres' gap
+// n . (c_a - c_b); the pair is apart when hsum <= gap. pairs[l].midway and
+// mu are not used; normals[l] is the axis.
+void separation_on_lanes(const LanePair* pairs, const Vec3* normals, int count, double* hsum, double* gap);
+
 }  // namespace demix::growth

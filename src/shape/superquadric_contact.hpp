@@ -89,16 +89,20 @@ PairContact superquadric_sphere_contact(const PlacedSuperquadric& i, const Place
 
 // Whether superquadric_contacts takes the pair i, j on the SIMD lanes
 // (shape/growth_lanes.hpp): two superquadrics of equal exponents (n1 = n2),
-// distinct centres, that touched at the last step (warm start).
+// distinct centres, with a normal from the last step (warm start).
 inline bool lanes_take(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& warm) {
-  return warm.has_midway && warm.growth < 1 && i.shape->equal_exponents && j.shape->equal_exponents &&
-         !(i.centre == j.centre);
+  return warm.has_normal && i.shape->equal_exponents && j.shape->equal_exponents && !(i.centre == j.centre);
 }
-// superquadric_contact(i[k], j[k], warm[k]) for k < count: the pairs that
-// lanes_take on the SIMD lanes, kLanes at a time (each the solution of the
-// same optimality conditions to the same tolerances, in other round-off), the
-// others and those the lanes give up on one by one. The bounding spheres of
-// every pair must overlap (the caller's broad phase).
+// superquadric_contact(i[k], j[k], warm[k]) for k < count, the pairs that
+// lanes_take on the SIMD lanes, kLanes at a time:
+// - those that touched at the last step through the Newton iteration on the
+//   lanes (the solution of the same optimality conditions to the same
+//   tolerances, in other round-off);
+// - those that were apart through the separating-axis test on the last
+//   normal; where it no longer separates them, the oriented boxes, then the
+//   scalar solver.
+// The others, and those the lanes give up on, one by one. The bounding
+// spheres of every pair must overlap (the caller's broad phase).
 void superquadric_contacts(const PlacedSuperquadric* i, const PlacedSuperquadric* j, PairWarmStart* const* warm,
                            std::size_t count, PairContact* out);
 

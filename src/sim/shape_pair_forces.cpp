@@ -77,12 +77,15 @@ void ShapePairForces::remap(const std::vector<std::int64_t>& map) {
 void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
                                      const MaterialTable& m, Pair* pairs, std::size_t count, double history_dt,
                                      Result* results, NarrowPhaseTally& tally) {
-  // The pairs of superquadrics that touched at the last step wait in a batch
-  // for the SIMD lanes (superquadric_contacts); the others are taken at once.
-  PlacedSuperquadric lane_i[kLanes], lane_j[kLanes];
-  PairWarmStart* lane_warm[kLanes];
-  PairContact lane_contact[kLanes];
-  std::size_t lane_pair[kLanes];
+  // The pairs of superquadrics with a warm start wait in a batch for the SIMD
+  // lanes (superquadric_contacts); the others are taken at once.
+  // Eight lanes' worth at a time, so that both of superquadric_contacts's
+  // batches (pairs touching and apart at the last step) fill their lanes.
+  constexpr std::size_t kBlock = 8 * kLanes;
+  PlacedSuperquadric lane_i[kBlock], lane_j[kBlock];
+  PairWarmStart* lane_warm[kBlock];
+  PairContact lane_contact[kBlock];
+  std::size_t lane_pair[kBlock];
   std::size_t filled = 0;
   auto flush = [&] {
     superquadric_contacts(lane_i, lane_j, lane_warm, filled, lane_contact);
@@ -101,17 +104,20 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
       const bool si = p.shaped[i], sj = p.shaped[j];
       if (si && sj) {
         const PlacedSuperquadric a = placed(p, b, i), c_j = placed(p, b, j);
-        // The oriented boxes first: most bounding-sphere pairs of blocky
-        // particles stop here.
+        // A pair with a normal from the last step goes to the lanes, which
+        // test that axis before anything else (the oriented boxes only if it
+        // no longer separates the pair).
+        if (lanes_take(a, c_j, pair.warm)) {
+          lane_i[filled] = a;
+          lane_j[filled] = c_j;
+          lane_warm[filled] = &pair.warm;
+          lane_pair[filled++] = k;
+          if (filled == kBlock) flush();
+          continue;
+        }
+        // Otherwise the oriented boxes first: most bounding-sphere pairs of
+        // blocky particles stop here.
         if (boxes_overlap(bounding_box(a), bounding_box(c_j))) {
-          if (lanes_take(a, c_j, pair.warm)) {
-            lane_i[filled] = a;
-            lane_j[filled] = c_j;
-            lane_warm[filled] = &pair.warm;
-            lane_pair[filled++] = k;
-            if (filled == kLanes) flush();
-            continue;
-          }
           c = superquadric_contact(a, c_j, &pair.warm);
           tally.add(c.counts);
         }
