@@ -29,7 +29,7 @@ volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
 constexpr char kMagic[8] = {'D', 'E', 'M', 'I', 'X', 'C', 'K', '1'};
-constexpr std::uint32_t kFormat = 3;  // 2: the step of the last renumbering; 3: rigid bodies
+constexpr std::uint32_t kFormat = 4;  // 2: the step of the last renumbering; 3: rigid bodies; 4: lane counts
 
 struct PourState {
   double next_time = 0;
@@ -199,12 +199,31 @@ std::string time_by_part_line(const nlohmann::json& j) {
   return line;
 }
 
+// The narrow phase's work on the shapes' pairs or walls (the superquadric
+// benchmark reports it): calls, contacts found, Newton iterations per call and
+// the most in one call, calls that needed the fallback or hit the caps, calls
+// solved on the SIMD lanes, wall time.
+nlohmann::json narrow_phase(const NarrowPhaseTally& t) {
+  const double calls = static_cast<double>(std::max<std::uint64_t>(t.calls, 1));
+  return {{"calls", t.calls},
+          {"contacts", t.contacts},
+          {"iterations_per_call", static_cast<double>(t.iterations) / calls},
+          {"max_iterations", t.max_iterations},
+          {"fallbacks", t.fallbacks},
+          {"unconverged", t.unconverged},
+          {"on_lanes", t.on_lanes},
+          {"seconds", t.seconds}};
+}
+
 void StageRunner::summary(const std::string& status, const std::string& error) {
   nlohmann::json extra = extra_;
   extra["time_by_part"] = time_by_part(sim_.times(), report_.stages);
   // How often the lists were rebuilt, as LAMMPS's "Neighbor list builds":
   // what the neighbour_lists part's time is made of.
   extra["time_by_part"]["list_builds"] = sim_.neighbors().builds();
+  if (sim_.shape_pair_tally().calls + sim_.shape_wall_tally().calls > 0)
+    extra["narrow_phase"] = {{"pairs", narrow_phase(sim_.shape_pair_tally())},
+                             {"walls", narrow_phase(sim_.shape_wall_tally())}};
   if (status == "ok")
     std::fprintf(stderr, "time by part: %s; %llu list builds\n", time_by_part_line(extra["time_by_part"]).c_str(),
                  static_cast<unsigned long long>(sim_.neighbors().builds()));

@@ -49,6 +49,7 @@ namespace demix {
 // The narrow phase's work, summed over a run (the benchmark reports it).
 struct NarrowPhaseTally {
   std::uint64_t calls = 0, contacts = 0, iterations = 0, fallbacks = 0, unconverged = 0;
+  std::uint64_t on_lanes = 0;  // calls solved on the SIMD lanes
   std::int32_t max_iterations = 0;
   double seconds = 0;  // wall time in the narrow phase
   void add(const NarrowPhaseCounts& c) {
@@ -56,6 +57,7 @@ struct NarrowPhaseTally {
     iterations += static_cast<std::uint64_t>(c.iterations);
     fallbacks += c.fallback_iterations > 0;
     unconverged += !c.converged;
+    on_lanes += c.on_lanes;
     max_iterations = std::max(max_iterations, c.iterations + c.fallback_iterations);
   }
   void merge(const NarrowPhaseTally& o) {
@@ -64,6 +66,7 @@ struct NarrowPhaseTally {
     iterations += o.iterations;
     fallbacks += o.fallbacks;
     unconverged += o.unconverged;
+    on_lanes += o.on_lanes;
     max_iterations = std::max(max_iterations, o.max_iterations);
     seconds += o.seconds;
   }
