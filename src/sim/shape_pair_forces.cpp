@@ -13,9 +13,17 @@ namespace {
 
 constexpr std::uint64_t kLow = 0xffffffffu;
 
-double equivalent_radius(const Particles& p, const Bodies& b, std::size_t i) {
-  if (!p.shaped[i]) return p.radius[i];
-  return std::cbrt(3 * b.volume[static_cast<std::size_t>(p.body[i])] / (4 * std::numbers::pi));
+// Every particle's volume-equivalent radius (a sphere's radius), once per
+// step rather than twice per contact (a cube root each).
+void equivalent_radii(const Particles& p, const Bodies& b, int threads, std::vector<double>& out) {
+  const std::size_t n = p.size();
+  out.resize(n);
+  const std::size_t chunks = n > 4096 ? static_cast<std::size_t>(std::max(threads, 1)) : 1;
+  parallel_for(static_cast<int>(chunks), chunks, [&](std::size_t t) {
+    for (std::size_t i = n * t / chunks; i < n * (t + 1) / chunks; ++i)
+      out[i] = p.shaped[i] ? std::cbrt(3 * b.volume[static_cast<std::size_t>(p.body[i])] / (4 * std::numbers::pi))
+                           : p.radius[i];
+  });
 }
 
 PlacedSuperquadric placed(const Particles& p, const Bodies& b, std::size_t i) {
@@ -75,8 +83,8 @@ void ShapePairForces::remap(const std::vector<std::int64_t>& map) {
 }
 
 void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                                     const MaterialTable& m, Pair* pairs, std::size_t count, double history_dt,
-                                     Result* results, NarrowPhaseTally& tally) {
+                                     const MaterialTable& m, const double* r_eq, Pair* pairs, std::size_t count,
+                                     double history_dt, Result* results, NarrowPhaseTally& tally) {
   // The pairs of superquadrics with a warm start wait in a batch for the SIMD
   // lanes (superquadric_contacts); the others are taken at once.
   // Eight lanes' worth at a time, so that both of superquadric_contacts's
@@ -91,7 +99,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
     superquadric_contacts(lane_i, lane_j, lane_warm, filled, lane_contact);
     for (std::size_t l = 0; l < filled; ++l) {
       tally.add(lane_contact[l].counts);
-      results[lane_pair[l]] = finish(p, b, shapes, m, pairs[lane_pair[l]], lane_contact[l], history_dt);
+      results[lane_pair[l]] = finish(p, b, shapes, m, r_eq, pairs[lane_pair[l]], lane_contact[l], history_dt);
     }
     filled = 0;
   };
@@ -129,14 +137,15 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
         tally.add(c.counts);
       }
     }
-    results[k] = finish(p, b, shapes, m, pair, c, history_dt);
+    results[k] = finish(p, b, shapes, m, r_eq, pair, c, history_dt);
   }
   if (filled > 0) flush();
 }
 
 ShapePairForces::Result ShapePairForces::finish(const Particles& p, const Bodies& b,
                                                 const std::vector<SpeciesShape>& shapes, const MaterialTable& m,
-                                                Pair& pair, const PairContact& c, double history_dt) {
+                                                const double* r_eq, Pair& pair, const PairContact& c,
+                                                double history_dt) {
   Result out;
   const auto i = static_cast<std::size_t>(pair.key >> 32), j = static_cast<std::size_t>(pair.key & kLow);
   const double reach = p.radius[i] + p.radius[j];
@@ -157,7 +166,7 @@ ShapePairForces::Result ShapePairForces::finish(const Particles& p, const Bodies
   const PairParams& law = m.pair(sp_i, sp_j);
   const Vec3 cp = c.point;
   const Vec3 ri = cp - p.x[i], rj = cp - p.x[j];
-  const double req_i = equivalent_radius(p, b, i), req_j = equivalent_radius(p, b, j);
+  const double req_i = r_eq[i], req_j = r_eq[j];
   const bool si = p.shaped[i];
   // The contact radius follows the superquadric's species (i's when both are).
   const std::size_t owner = si ? i : j;
@@ -173,8 +182,11 @@ ShapePairForces::Result ShapePairForces::finish(const Particles& p, const Bodies
   // The law's elastic force at this overlap is kappa times the one at delta
   // (Hertz: F ~ overlap^1.5; linear: F ~ overlap).
   g.overlap = law.law == NormalLaw::HertzMindlin ? std::cbrt(kappa * kappa) * delta : kappa * delta;
-  g.r_eff = shape_contact_radius(shapes[p.species[owner]], sq_owner, in_body(owner, wi), si ? req_i : req_j,
-                                 sq_other, in_body(other, wj), si ? req_j : req_i);
+  // The points in the bodies' frames only for a radius from the curvatures.
+  const SpeciesShape& owner_shape = shapes[p.species[owner]];
+  const bool curvature = owner_shape.contact_radius != ContactRadius::VolumeEquivalent;
+  g.r_eff = shape_contact_radius(owner_shape, sq_owner, curvature ? in_body(owner, wi) : Vec3{}, si ? req_i : req_j,
+                                 sq_other, curvature ? in_body(other, wj) : Vec3{}, si ? req_j : req_i);
   g.m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
   // Torques of the tangential force come from the lever arms below, so the
   // law's own (along the normal) are off.
@@ -210,13 +222,15 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
   const std::size_t n = pairs_.size();
   if (n == 0) return;
   const auto start = std::chrono::steady_clock::now();
+  equivalent_radii(p, b, threads, r_eq_);
   results_.resize(n);
   const int ranges = n > 256 ? std::max(threads, 1) : 1;
   thread_tally_.assign(static_cast<std::size_t>(ranges), NarrowPhaseTally{});
   // Each pair alone into its own result: any split gives the same numbers.
   parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
     const std::size_t lo = n * t / static_cast<std::size_t>(ranges), hi = n * (t + 1) / static_cast<std::size_t>(ranges);
-    evaluate_range(p, b, shapes, m, pairs_.data() + lo, hi - lo, history_dt, results_.data() + lo, thread_tally_[t]);
+    evaluate_range(p, b, shapes, m, r_eq_.data(), pairs_.data() + lo, hi - lo, history_dt, results_.data() + lo,
+                   thread_tally_[t]);
   });
   for (const NarrowPhaseTally& t : thread_tally_) tally_.merge(t);
   // Added in pair order.
@@ -240,7 +254,9 @@ void ShapePairForces::census(const Particles& p, const Bodies& b, const std::vec
   NarrowPhaseTally ignored;
   std::vector<Pair> copies = pairs_;
   std::vector<Result> results(copies.size());
-  evaluate_range(p, b, shapes, m, copies.data(), copies.size(), 0.0, results.data(), ignored);
+  std::vector<double> r_eq;
+  equivalent_radii(p, b, 1, r_eq);
+  evaluate_range(p, b, shapes, m, r_eq.data(), copies.data(), copies.size(), 0.0, results.data(), ignored);
   for (std::size_t k = 0; k < copies.size(); ++k) {
     const Result& r = results[k];
     if (!r.touching) continue;

@@ -110,17 +110,20 @@ class ShapePairForces {
   // The contacts of pairs[0 .. count-1] into results[0 .. count-1], each
   // pair alone (its narrow phase on the SIMD lanes or not, then its law);
   // null history_dt: forces only.
+  // r_eq: every particle's volume-equivalent radius.
   static void evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                             const MaterialTable& m, Pair* pairs, std::size_t count, double history_dt,
-                             Result* results, NarrowPhaseTally& tally);
+                             const MaterialTable& m, const double* r_eq, Pair* pairs, std::size_t count,
+                             double history_dt, Result* results, NarrowPhaseTally& tally);
   // One pair's law from its narrow phase's contact c.
   static Result finish(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                       const MaterialTable& m, Pair& pair, const PairContact& c, double history_dt);
+                       const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c,
+                       double history_dt);
 
   std::vector<Pair> pairs_;
   std::uint64_t builds_seen_ = ~std::uint64_t{0};
   bool remapped_ = false;  // pairs_ follow a renumbering the list has not been built for yet
   std::vector<Result> results_;
+  std::vector<double> r_eq_;
   std::vector<NarrowPhaseTally> thread_tally_;
   NarrowPhaseTally tally_;
 };
