@@ -78,6 +78,18 @@ GaugeMinimum min_on_segment(const PlacedSuperquadric& s, const Vec3& y0, const V
   return at_t;
 }
 
+// A lower bound on the gauge over the segment y0 y1: the body lies in its
+// bounding sphere, whose gauge |x - c| / R is at most g, so the distance from
+// the centre to the segment over R. An edge whose bound is no smaller than
+// the best gauge found so far (or than 1) cannot be the contact: its search
+// is skipped, with the same result.
+double segment_gauge_bound(const PlacedSuperquadric& s, const Vec3& y0, const Vec3& y1) {
+  const Vec3 e = y1 - y0;
+  const double ee = dot(e, e);
+  const double t = ee > 0 ? std::clamp(dot(s.centre - y0, e) / ee, 0.0, 1.0) : 0.0;
+  return norm(y0 + e * t - s.centre) / s.bounding_radius();
+}
+
 // The smallest gauge on the circle centre + r (cos t u + sin t v): sampled,
 // then a bracketed Newton iteration on dg/dt around the best sample.
 GaugeMinimum min_on_circle(const PlacedSuperquadric& s, const Vec3& centre, const Vec3& u, const Vec3& v, double r,
@@ -230,6 +242,7 @@ SurfaceContact superquadric_rectangle_contact(const PlacedSuperquadric& s, const
                           centre + u * half_u + v * half_v, centre - u * half_u + v * half_v};
   GaugeMinimum best;
   for (int k = 0; k < 4; ++k) {
+    if (segment_gauge_bound(s, corner[k], corner[(k + 1) % 4]) >= std::min(best.sigma, 1.0)) continue;
     const GaugeMinimum g = min_on_segment(s, corner[k], corner[(k + 1) % 4], out.counts);
     if (g.sigma < best.sigma) best = g;
   }
@@ -371,6 +384,7 @@ SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const 
   GaugeMinimum best;
   int feature = 0;
   for (int k = 0; k < 3; ++k) {
+    if (segment_gauge_bound(s, v[k], v[(k + 1) % 3]) >= std::min(best.sigma, 1.0)) continue;
     const GaugeMinimum g = min_on_segment(s, v[k], v[(k + 1) % 3], out.counts);
     if (g.sigma < best.sigma) {
       best = g;
