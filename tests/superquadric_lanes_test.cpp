@@ -143,6 +143,71 @@ TEST(SuperquadricLanes, PairsApartAtTheLastStepKeepTheirSeparatingAxis) {
   }
 }
 
+// A superquadric with a sphere (superquadric_sphere_contacts): one step after
+// touching (overlap up to 8 %) or after being apart (gap up to 5 %), the
+// scalar solver's contact to its tolerances, or its result to the bit where
+// the lanes gave the pair back.
+TEST(SuperquadricLanes, SuperquadricsWithSpheresOnTheLanes) {
+  for (const double n : {2.0, 4.55, 10.05}) {
+    Rng rng(25);
+    const int count = 1000;
+    std::vector<Superquadric> shapes;
+    shapes.reserve(count);
+    std::vector<PlacedSuperquadric> a;
+    std::vector<PlacedSphere> b;
+    std::vector<PairWarmStart> warm;
+    for (int k = 0; k < count; ++k) {
+      shapes.push_back(make_superquadric({rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5)}, n));
+      a.push_back(place(shapes.back(), {0, 0, 0}, random_orientation(rng)));
+      const Vec3 u = random_unit(rng);
+      const double r = rng.uniform(0.3, 1.5);
+      // The touching distance along u: the growth distance scales with the
+      // centres' distance, and is exact where the pair overlaps.
+      const double t0 = 0.1 * r;
+      const double touch = t0 / superquadric_sphere_contact(a.back(), PlacedSphere{u * t0, r}, nullptr).growth;
+      PlacedSphere s{u * (touch * (1 - rng.uniform(-0.05, 0.08))), r};
+      PairWarmStart w;
+      superquadric_sphere_contact(a.back(), s, &w);
+      s.centre += random_unit(rng) * rng.uniform(0.0, 2e-3);  // one step of motion
+      b.push_back(s);
+      warm.push_back(w);
+    }
+    std::vector<PairWarmStart> lane_warm = warm, scalar_warm = warm;
+    std::vector<PairWarmStart*> wp;
+    for (PairWarmStart& x : lane_warm) wp.push_back(&x);
+    std::vector<PairContact> lanes(count);
+    superquadric_sphere_contacts(a.data(), b.data(), wp.data(), count, lanes.data());
+    int on_lanes = 0, touching = 0;
+    for (int k = 0; k < count; ++k) {
+      const PairContact s = superquadric_sphere_contact(a[k], b[k], &scalar_warm[k]);
+      const PairContact& l = lanes[k];
+      ASSERT_EQ(l.touching, s.touching) << n << " " << k;
+      if (!l.counts.on_lanes) {
+        EXPECT_TRUE(same_bits(l, s)) << n << " " << k << " " << l.touching << " " << l.growth << " " << s.growth;
+        continue;
+      }
+      ++on_lanes;
+      touching += l.touching;
+      const double size = std::max(a[k].bounding_radius(), b[k].radius);
+      if (l.touching) {
+        EXPECT_NEAR(l.growth, s.growth, 1e-12) << n << " " << k;
+        EXPECT_LT(norm(l.normal - s.normal), 1e-9) << n << " " << k;
+        EXPECT_NEAR(l.overlap, s.overlap, 1e-11 * size) << n << " " << k;
+        EXPECT_LT(norm(l.point - s.point), 1e-6 * size) << n << " " << k;
+        EXPECT_NEAR(l.gauge_slope, s.gauge_slope, 1e-9 * s.gauge_slope) << n << " " << k;
+      } else {
+        EXPECT_NEAR(l.growth, s.growth, 1e-13 * s.growth) << n << " " << k;
+      }
+    }
+    // Measured (seed 25): 944, 946 and 959 of 1,000 on the lanes for n = 2,
+    // 4.55 and 10.05, 607 of them touching.
+    EXPECT_GT(on_lanes, 0.9 * count) << n;
+    EXPECT_GT(touching, 0.5 * count) << n;
+    RecordProperty("sphere_pairs_on_lanes_n" + std::to_string(static_cast<int>(n * 100)), on_lanes);
+    RecordProperty("sphere_pairs_touching_n" + std::to_string(static_cast<int>(n * 100)), touching);
+  }
+}
+
 TEST(SuperquadricLanes, APairsResultDoesNotDependOnItsBatch) {
   const WarmPairs w = warm_pairs(4.55, 203, 22);
   std::vector<PairWarmStart> warm = w.warm;

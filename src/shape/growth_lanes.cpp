@@ -58,34 +58,110 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p) {
   return r;
 }
 
-struct BodyLanes {
-  V3 inv_axes;
-  Lanes p;
-  // Only for b: its centre and axes in a's frame (rot[i][j]: body axis j's component i).
-  V3 centre;
-  Lanes rot[3][3];
+template <class F>
+Lanes lanes_of(int count, F f) {
+  alignas(64) double v[kLanes];
+  for (int l = 0; l < static_cast<int>(kLanes); ++l) v[l] = f(std::min(l, count - 1));  // padding repeats the last pair
+  return Lanes(v, stdx::vector_aligned);
+}
+
+inline Lanes norm_lanes(const V3& v) { return lane_sqrt(v.x * v.x + v.y * v.y + v.z * v.z); }
+
+// The support function about the centre, h(u) = N_q(a u_x, b u_y, c u_z),
+// q = n / (n - 1), as support() of shape/superquadric.cpp (body frame).
+Lanes support_lanes(const V3& u, const V3& half_axes, const Lanes& q) {
+  const Lanes av[3] = {lane_abs(u.x * half_axes.x), lane_abs(u.y * half_axes.y), lane_abs(u.z * half_axes.z)};
+  const Lanes m = stdx::max(av[0], stdx::max(av[1], av[2]));
+  const Lanes inv_m = 1 / select(m > 0, m, Lanes(1));
+  const Lanes sum = lane_pow_unit(av[0] * inv_m, q) + lane_pow_unit(av[1] * inv_m, q) + lane_pow_unit(av[2] * inv_m, q);
+  return select(m > 0, m * lane_exp(lane_log(sum) / q), Lanes(0));
+}
+
+// Body a: a superquadric in its own frame.
+struct LocalLanes {
+  V3 inv_axes, half_axes;
+  Lanes p, q;  // n and n / (n - 1)
+  static LocalLanes load(const LanePair* pairs, int count) {
+    LocalLanes a;
+    for (int i = 0; i < 3; ++i) {
+      a.inv_axes[i] = lanes_of(count, [&](int l) { return pairs[l].a->inv_half_axes[i]; });
+      a.half_axes[i] = lanes_of(count, [&](int l) { return pairs[l].a->half_axes[i]; });
+    }
+    a.p = lanes_of(count, [&](int l) { return pairs[l].a->n1; });
+    a.q = lanes_of(count, [&](int l) { return pairs[l].a->q1; });
+    return a;
+  }
+  GaugeLanes gauge(const V3& x) const { return scaled_gauge(x, inv_axes, p); }
+  Lanes support(const V3& u) const { return support_lanes(u, half_axes, q); }
 };
 
-// b's gauge at the a-frame point x: into b's body frame, then the gradient
-// and Hessian back (R g, R H R^T).
-GaugeLanes placed_gauge(const BodyLanes& b, const V3& x) {
-  const V3 d = x - b.centre;
-  V3 y;
-  for (int j = 0; j < 3; ++j) y[j] = b.rot[0][j] * d.x + b.rot[1][j] * d.y + b.rot[2][j] * d.z;
-  const GaugeLanes body = scaled_gauge(y, b.inv_axes, b.p);
-  GaugeLanes r;
-  r.value = body.value;
-  r.undefined = body.undefined;
-  for (int i = 0; i < 3; ++i)
-    r.grad[i] = b.rot[i][0] * body.grad.x + b.rot[i][1] * body.grad.y + b.rot[i][2] * body.grad.z;
-  Lanes rh[3][3];  // R H
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      rh[i][j] = b.rot[i][0] * body.hess[0][j] + b.rot[i][1] * body.hess[1][j] + b.rot[i][2] * body.hess[2][j];
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r.hess[i][j] = rh[i][0] * b.rot[j][0] + rh[i][1] * b.rot[j][1] + rh[i][2] * b.rot[j][2];
-  return r;
-}
+// Body b, a superquadric placed in a's frame: its centre and axes there
+// (rot[i][j]: body axis j's component i).
+struct PlacedLanes {
+  V3 centre, inv_axes, half_axes;
+  Lanes p, q;
+  Lanes rot[3][3];
+  static PlacedLanes load(const LanePair* pairs, int count) {
+    PlacedLanes b;
+    for (int i = 0; i < 3; ++i) {
+      b.inv_axes[i] = lanes_of(count, [&](int l) { return pairs[l].b->inv_half_axes[i]; });
+      b.half_axes[i] = lanes_of(count, [&](int l) { return pairs[l].b->half_axes[i]; });
+      b.centre[i] = lanes_of(count, [&](int l) { return pairs[l].b_centre[i]; });
+      for (int j = 0; j < 3; ++j) b.rot[i][j] = lanes_of(count, [&](int l) { return pairs[l].b_rotation(i, j); });
+    }
+    b.p = lanes_of(count, [&](int l) { return pairs[l].b->n1; });
+    b.q = lanes_of(count, [&](int l) { return pairs[l].b->q1; });
+    return b;
+  }
+  V3 to_body(const V3& v) const {
+    V3 y;
+    for (int j = 0; j < 3; ++j) y[j] = rot[0][j] * v.x + rot[1][j] * v.y + rot[2][j] * v.z;
+    return y;
+  }
+  // The gauge at the a-frame point x: into b's body frame, then the gradient
+  // and Hessian back (R g, R H R^T).
+  GaugeLanes gauge(const V3& x) const {
+    const GaugeLanes body = scaled_gauge(to_body(x - centre), inv_axes, p);
+    GaugeLanes r;
+    r.value = body.value;
+    r.undefined = body.undefined;
+    for (int i = 0; i < 3; ++i) r.grad[i] = rot[i][0] * body.grad.x + rot[i][1] * body.grad.y + rot[i][2] * body.grad.z;
+    Lanes rh[3][3];  // R H
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        rh[i][j] = rot[i][0] * body.hess[0][j] + rot[i][1] * body.hess[1][j] + rot[i][2] * body.hess[2][j];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) r.hess[i][j] = rh[i][0] * rot[j][0] + rh[i][1] * rot[j][1] + rh[i][2] * rot[j][2];
+    return r;
+  }
+  Lanes support(const V3& u) const { return support_lanes(to_body(u), half_axes, q); }
+};
+
+// Body b, a sphere: PlacedSphere's gauge |x - c| / r (convex_body.hpp).
+struct SphereLanes {
+  V3 centre;
+  Lanes radius;
+  static SphereLanes load(const LanePair* pairs, int count) {
+    SphereLanes b;
+    for (int i = 0; i < 3; ++i) b.centre[i] = lanes_of(count, [&](int l) { return pairs[l].b_centre[i]; });
+    b.radius = lanes_of(count, [&](int l) { return pairs[l].b_radius; });
+    return b;
+  }
+  GaugeLanes gauge(const V3& x) const {
+    const V3 v = x - centre;
+    const Lanes len = norm_lanes(v);
+    GaugeLanes r;
+    r.undefined = !(len > 0);
+    const V3 u = v / select(r.undefined, Lanes(1), len);
+    r.value = len / radius;
+    r.grad = u / radius;
+    const Lanes f = 1 / (radius * len);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) r.hess[i][j] = ((i == j ? Lanes(1) : Lanes(0)) - u[i] * u[j]) * f;
+    return r;
+  }
+  Lanes support(const V3& u) const { return radius * norm_lanes(u); }
+};
 
 struct StateLanes {
   V3 x;
@@ -94,8 +170,6 @@ struct StateLanes {
   Lanes merit;
   LaneMask converged, undefined;
 };
-
-inline Lanes norm_lanes(const V3& v) { return lane_sqrt(v.x * v.x + v.y * v.y + v.z * v.z); }
 
 // measure() of growth_distance.hpp on every lane.
 void measure_lanes(StateLanes& s) {
@@ -107,9 +181,10 @@ void measure_lanes(StateLanes& s) {
   s.converged = angle <= kTolAngle && lane_abs(equal) <= kTolEqual;
 }
 
-void evaluate_lanes(const BodyLanes& a, const BodyLanes& b, StateLanes& s) {
-  s.a = scaled_gauge(s.x, a.inv_axes, a.p);
-  s.b = placed_gauge(b, s.x);
+template <class B>
+void evaluate_lanes(const LocalLanes& a, const B& b, StateLanes& s) {
+  s.a = a.gauge(s.x);
+  s.b = b.gauge(s.x);
   s.undefined = s.a.undefined || s.b.undefined;
   measure_lanes(s);
 }
@@ -143,60 +218,30 @@ void cholesky_solve4(const Lanes m[4][4], const Lanes rhs[4], Lanes z[4]) {
   }
 }
 
-template <class F>
-Lanes lanes_of(int count, F f) {
-  alignas(64) double v[kLanes];
-  for (int l = 0; l < static_cast<int>(kLanes); ++l) v[l] = f(std::min(l, count - 1));  // padding repeats the last pair
-  return Lanes(v, stdx::vector_aligned);
-}
+// b's bounding radius (a sphere's radius).
+double b_bound(const LanePair& p) { return p.b_radius > 0 ? p.b_radius : p.b->bounding_radius; }
 
-// The support function about the centre, h(u) = N_q(a u_x, b u_y, c u_z),
-// q = n / (n - 1), as support() of shape/superquadric.cpp (body frame).
-Lanes support_lanes(const V3& u, const V3& half_axes, const Lanes& q) {
-  const Lanes av[3] = {lane_abs(u.x * half_axes.x), lane_abs(u.y * half_axes.y), lane_abs(u.z * half_axes.z)};
-  const Lanes m = stdx::max(av[0], stdx::max(av[1], av[2]));
-  const Lanes inv_m = 1 / select(m > 0, m, Lanes(1));
-  const Lanes sum = lane_pow_unit(av[0] * inv_m, q) + lane_pow_unit(av[1] * inv_m, q) + lane_pow_unit(av[2] * inv_m, q);
-  return select(m > 0, m * lane_exp(lane_log(sum) / q), Lanes(0));
-}
-
-}  // namespace
-
-void separation_on_lanes(const LanePair* pairs, const Vec3* normals, int count, double* hsum, double* gap) {
-  V3 n, axes_a, axes_b, centre;
-  Lanes rot[3][3];
-  for (int i = 0; i < 3; ++i) {
-    n[i] = lanes_of(count, [&](int l) { return normals[l][i]; });
-    axes_a[i] = lanes_of(count, [&](int l) { return pairs[l].a->half_axes[i]; });
-    axes_b[i] = lanes_of(count, [&](int l) { return pairs[l].b->half_axes[i]; });
-    centre[i] = lanes_of(count, [&](int l) { return pairs[l].b_centre[i]; });
-    for (int j = 0; j < 3; ++j) rot[i][j] = lanes_of(count, [&](int l) { return pairs[l].b_rotation(i, j); });
-  }
-  const Lanes qa = lanes_of(count, [&](int l) { return pairs[l].a->q1; });
-  const Lanes qb = lanes_of(count, [&](int l) { return pairs[l].b->q1; });
-  V3 nb;  // n in b's body frame
-  for (int j = 0; j < 3; ++j) nb[j] = rot[0][j] * n.x + rot[1][j] * n.y + rot[2][j] * n.z;
-  const Lanes h = support_lanes(-n, axes_a, qa) + support_lanes(nb, axes_b, qb);
-  const Lanes g = -(n.x * centre.x + n.y * centre.y + n.z * centre.z);
+template <class B>
+void separation_impl(const LanePair* pairs, const Vec3* normals, int count, double* hsum, double* gap) {
+  const LocalLanes a = LocalLanes::load(pairs, count);
+  const B b = B::load(pairs, count);
+  V3 n;
+  for (int i = 0; i < 3; ++i) n[i] = lanes_of(count, [&](int l) { return normals[l][i]; });
+  const Lanes h = a.support(-n) + b.support(n);
+  const Lanes g = -(n.x * b.centre.x + n.y * b.centre.y + n.z * b.centre.z);
   for (int l = 0; l < count; ++l) {
     hsum[l] = h[l];
     gap[l] = g[l];
   }
 }
 
-void solve_on_lanes(const LanePair* pairs, int count, LaneSolution* out) {
-  BodyLanes a, b;
-  for (int i = 0; i < 3; ++i) {
-    a.inv_axes[i] = lanes_of(count, [&](int l) { return pairs[l].a->inv_half_axes[i]; });
-    b.inv_axes[i] = lanes_of(count, [&](int l) { return pairs[l].b->inv_half_axes[i]; });
-    b.centre[i] = lanes_of(count, [&](int l) { return pairs[l].b_centre[i]; });
-    for (int j = 0; j < 3; ++j) b.rot[i][j] = lanes_of(count, [&](int l) { return pairs[l].b_rotation(i, j); });
-  }
-  a.p = lanes_of(count, [&](int l) { return pairs[l].a->n1; });
-  b.p = lanes_of(count, [&](int l) { return pairs[l].b->n1; });
+template <class B>
+void solve_impl(const LanePair* pairs, int count, LaneSolution* out) {
+  const LocalLanes a = LocalLanes::load(pairs, count);
+  const B b = B::load(pairs, count);
   // The step cap and the positions' scale against the multiplier, as in solve().
   const Lanes length =
-      lanes_of(count, [&](int l) { return 0.25 * std::min(pairs[l].a->bounding_radius, pairs[l].b->bounding_radius); });
+      lanes_of(count, [&](int l) { return 0.25 * std::min(pairs[l].a->bounding_radius, b_bound(pairs[l])); });
   StateLanes s;
   for (int i = 0; i < 3; ++i) s.x[i] = lanes_of(count, [&](int l) { return pairs[l].midway[i]; });
   s.mu = lanes_of(count, [&](int l) { return pairs[l].mu; });
@@ -285,6 +330,22 @@ void solve_on_lanes(const LanePair* pairs, int count, LaneSolution* out) {
     o.iterations = static_cast<int>(iterations[l]);
     o.evaluations = static_cast<int>(evaluations[l]);
   }
+}
+
+}  // namespace
+
+void separation_on_lanes(const LanePair* pairs, const Vec3* normals, int count, double* hsum, double* gap) {
+  if (pairs[0].b_radius > 0)
+    separation_impl<SphereLanes>(pairs, normals, count, hsum, gap);
+  else
+    separation_impl<PlacedLanes>(pairs, normals, count, hsum, gap);
+}
+
+void solve_on_lanes(const LanePair* pairs, int count, LaneSolution* out) {
+  if (pairs[0].b_radius > 0)
+    solve_impl<SphereLanes>(pairs, count, out);
+  else
+    solve_impl<PlacedLanes>(pairs, count, out);
 }
 
 }  // namespace demix::growth

@@ -30,8 +30,9 @@ namespace demix::growth {
 inline constexpr int kLaneIterations = 8;
 
 struct LanePair {
-  const Superquadric* a = nullptr;  // the first body, in whose frame the pair is solved
-  const Superquadric* b = nullptr;
+  const Superquadric* a = nullptr;     // the first body, in whose frame the pair is solved
+  const Superquadric* b = nullptr;     // the second, a superquadric, or null and
+  double b_radius = 0;                 // > 0: a sphere of this radius (b_rotation unused)
   Vec3 b_centre;                       // in a's frame
   Mat3 b_rotation = Mat3::identity();  // b's body axes in a's frame
   Vec3 midway;                         // the warm start, in a's frame
@@ -47,15 +48,17 @@ struct LaneSolution {
   int iterations = 0, evaluations = 0;
 };
 
-// Solves pairs[0 .. count-1], count <= kLanes; both bodies of every pair have
-// equal exponents (n1 = n2).
+// Solves pairs[0 .. count-1], count <= kLanes; every superquadric has equal
+// exponents (n1 = n2), and the second bodies of one call are all
+// superquadrics or all spheres.
 void solve_on_lanes(const LanePair* pairs, int count, LaneSolution* out);
 
 // The separating-axis test of solve() on the lanes, for pairs apart at the
 // last step: on the last step's normal n (a's frame, from b towards a) the
 // projections' reach hsum = h_a(-n) + h_b(n) and the centres' gap
 // n . (c_a - c_b); the pair is apart when hsum <= gap. pairs[l].midway and
-// mu are not used; normals[l] is the axis.
+// mu are not used; normals[l] is the axis. One kind of second body per call,
+// as for solve_on_lanes.
 void separation_on_lanes(const LanePair* pairs, const Vec3* normals, int count, double* hsum, double* gap);
 
 }  // namespace demix::growth

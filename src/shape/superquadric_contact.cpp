@@ -1,6 +1,5 @@
 #include "shape/superquadric_contact.hpp"
 
-
 #include "shape/growth_distance.hpp"
 #include "shape/growth_lanes.hpp"
 
@@ -17,8 +16,37 @@ PairContact superquadric_sphere_contact(const PlacedSuperquadric& i, const Place
   return growth::solve<PlacedSphere>(i, j, warm);
 }
 
-void superquadric_contacts(const PlacedSuperquadric* i, const PlacedSuperquadric* j, PairWarmStart* const* warm,
-                           std::size_t count, PairContact* out) {
+namespace {
+
+// The lanes' description of the pair (i, j) with j seen in i's frame.
+growth::LanePair lane_pair(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& w) {
+  const PlacedSuperquadric b = in_frame_of(i, j);
+  return {i.shape, j.shape, 0.0, b.centre, b.rotation, w.midway_in_i, w.mu};
+}
+growth::LanePair lane_pair(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& w) {
+  const PlacedSphere b = in_frame_of(i, j);
+  return {i.shape, nullptr, b.radius, b.centre, Mat3::identity(), w.midway_in_i, w.mu};
+}
+
+PairContact scalar_contact(const PlacedSuperquadric& i, const PlacedSuperquadric& j, PairWarmStart* w) {
+  return superquadric_contact(i, j, w);
+}
+PairContact scalar_contact(const PlacedSuperquadric& i, const PlacedSphere& j, PairWarmStart* w) {
+  return superquadric_sphere_contact(i, j, w);
+}
+
+// Where the last step's axis no longer separates the pair: the oriented
+// boxes (for two superquadrics), then the scalar solver.
+PairContact after_axis(const PlacedSuperquadric& i, const PlacedSuperquadric& j, PairWarmStart* w) {
+  return boxes_overlap(bounding_box(i), bounding_box(j)) ? superquadric_contact(i, j, w) : PairContact{};
+}
+PairContact after_axis(const PlacedSuperquadric& i, const PlacedSphere& j, PairWarmStart* w) {
+  return superquadric_sphere_contact(i, j, w);
+}
+
+template <class B>
+void contacts_on_lanes(const PlacedSuperquadric* i, const B* j, PairWarmStart* const* warm, std::size_t count,
+                       PairContact* out) {
   // Two batches: pairs that touched at the last step (Newton on the lanes),
   // pairs that were apart (the separating axis on the lanes).
   struct Batch {
@@ -34,7 +62,7 @@ void superquadric_contacts(const PlacedSuperquadric* i, const PlacedSuperquadric
       const std::size_t k = touching.which[l];
       const growth::LaneSolution& s = solution[l];
       if (!s.solved) {
-        out[k] = superquadric_contact(i[k], j[k], warm[k]);  // from the same warm start: the lanes left it alone
+        out[k] = scalar_contact(i[k], j[k], warm[k]);  // from the same warm start: the lanes left it alone
         out[k].counts.iterations += s.iterations;
         out[k].counts.evaluations += s.evaluations;
         continue;
@@ -59,28 +87,40 @@ void superquadric_contacts(const PlacedSuperquadric* i, const PlacedSuperquadric
         out[k].counts.on_lanes = true;
         growth::apart_on_axis(i[k].rotation, apart.normal[l], hsum[l], gap[l], warm[k], out[k]);
       } else {
-        out[k] = boxes_overlap(bounding_box(i[k]), bounding_box(j[k])) ? superquadric_contact(i[k], j[k], warm[k])
-                                                                         : PairContact{};
+        out[k] = after_axis(i[k], j[k], warm[k]);
         out[k].counts.evaluations += 2;
       }
     }
     apart.filled = 0;
   };
   for (std::size_t k = 0; k < count; ++k) {
-    if (!warm[k] || !lanes_take(i[k], j[k], *warm[k])) {
-      out[k] = superquadric_contact(i[k], j[k], warm[k]);
+    // The bounding spheres first, as the scalar calls take them.
+    const double reach = i[k].bounding_radius() + j[k].bounding_radius();
+    if (!warm[k] || !lanes_take(i[k], j[k], *warm[k]) || !(norm2(i[k].centre - j[k].centre) < reach * reach)) {
+      out[k] = scalar_contact(i[k], j[k], warm[k]);
       continue;
     }
-    const PlacedSuperquadric b = in_frame_of(i[k], j[k]);
     const bool was_touching = warm[k]->has_midway && warm[k]->growth < 1;
     Batch& batch = was_touching ? touching : apart;
-    batch.pair[batch.filled] = {i[k].shape, j[k].shape, b.centre, b.rotation, warm[k]->midway_in_i, warm[k]->mu};
+    batch.pair[batch.filled] = lane_pair(i[k], j[k], *warm[k]);
     batch.normal[batch.filled] = warm[k]->normal_in_i;
     batch.which[batch.filled++] = k;
     if (batch.filled == static_cast<int>(kLanes)) was_touching ? flush_touching() : flush_apart();
   }
   if (touching.filled > 0) flush_touching();
   if (apart.filled > 0) flush_apart();
+}
+
+}  // namespace
+
+void superquadric_contacts(const PlacedSuperquadric* i, const PlacedSuperquadric* j, PairWarmStart* const* warm,
+                           std::size_t count, PairContact* out) {
+  contacts_on_lanes(i, j, warm, count, out);
+}
+
+void superquadric_sphere_contacts(const PlacedSuperquadric* i, const PlacedSphere* j, PairWarmStart* const* warm,
+                                  std::size_t count, PairContact* out) {
+  contacts_on_lanes(i, j, warm, count, out);
 }
 
 }  // namespace demix

@@ -93,6 +93,10 @@ PairContact superquadric_sphere_contact(const PlacedSuperquadric& i, const Place
 inline bool lanes_take(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& warm) {
   return warm.has_normal && i.shape->equal_exponents && j.shape->equal_exponents && !(i.centre == j.centre);
 }
+// The same for a superquadric and a sphere (superquadric_sphere_contacts).
+inline bool lanes_take(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& warm) {
+  return warm.has_normal && i.shape->equal_exponents && !(i.centre == j.centre);
+}
 // superquadric_contact(i[k], j[k], warm[k]) for k < count, the pairs that
 // lanes_take on the SIMD lanes, kLanes at a time:
 // - those that touched at the last step through the Newton iteration on the
@@ -101,10 +105,14 @@ inline bool lanes_take(const PlacedSuperquadric& i, const PlacedSuperquadric& j,
 // - those that were apart through the separating-axis test on the last
 //   normal; where it no longer separates them, the oriented boxes, then the
 //   scalar solver.
-// The others, and those the lanes give up on, one by one. The bounding
-// spheres of every pair must overlap (the caller's broad phase).
+// The others (pairs whose bounding spheres are apart included), and those
+// the lanes give up on, one by one.
 void superquadric_contacts(const PlacedSuperquadric* i, const PlacedSuperquadric* j, PairWarmStart* const* warm,
                            std::size_t count, PairContact* out);
+// superquadric_sphere_contact(i[k], j[k], warm[k]) for k < count, in the
+// same way (a sphere's axis test needs no oriented boxes).
+void superquadric_sphere_contacts(const PlacedSuperquadric* i, const PlacedSphere* j, PairWarmStart* const* warm,
+                                  std::size_t count, PairContact* out);
 
 // The contact with i and j exchanged: normal flipped, witness points swapped.
 inline PairContact swapped(PairContact c) {

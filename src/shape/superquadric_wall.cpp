@@ -13,8 +13,22 @@ constexpr int kMaxLineIterations = 60;   // bracketed Newton on a segment or an 
 constexpr int kMaxAscentIterations = 100; // Frank-Wolfe steps on a concave wall, per start (3 starts)
 constexpr int kCircleSamples = 16;
 
+// Whether the particle's oriented box (half-axes a, b, c about its axes,
+// which holds it) stays clear of the plane through `point` with unit normal
+// m towards it: the box reaches sum a_i |m . e_i| towards the plane, no less
+// than the particle's support h(-m). Then it does not touch the plane, nor
+// any part of it, and no power need be taken (most of a mesh's candidate
+// triangles are clear).
+bool box_clears_plane(const PlacedSuperquadric& s, const Vec3& point, const Vec3& m) {
+  const Vec3 mb = transpose_times(s.rotation, m);
+  const Vec3& h = s.shape->half_axes;
+  const double box_reach = h.x * std::fabs(mb.x) + h.y * std::fabs(mb.y) + h.z * std::fabs(mb.z);
+  return dot(s.centre - point, m) >= box_reach;
+}
+
 // The particle against a plane through `point` with unit normal m towards it.
 SurfaceContact plane_side(const PlacedSuperquadric& s, const Vec3& point, const Vec3& m, SurfaceContact out) {
+  if (box_clears_plane(s, point, m)) return out;
   const double reach = s.support_about_centre(-m);  // how far the particle extends towards the plane
   out.counts.evaluations += 1;
   const double overlap = reach - dot(s.centre - point, m);
@@ -30,7 +44,12 @@ SurfaceContact plane_side(const PlacedSuperquadric& s, const Vec3& point, const 
 
 // Where the particle, grown about its centre by sigma = dist / reach, first
 // touches the plane: the homothetic image of its deepest point.
+// (sigma is left at 1e300 when the box clears the plane: no touch.)
 Vec3 plane_touch_point(const PlacedSuperquadric& s, const Vec3& point, const Vec3& m, double& sigma) {
+  if (box_clears_plane(s, point, m)) {
+    sigma = 1e300;
+    return s.centre;
+  }
   const double reach = s.support_about_centre(-m);
   sigma = dot(s.centre - point, m) / reach;
   return s.centre + (s.support_point_world(-m) - s.centre) * sigma;
@@ -78,16 +97,28 @@ GaugeMinimum min_on_segment(const PlacedSuperquadric& s, const Vec3& y0, const V
   return at_t;
 }
 
-// A lower bound on the gauge over the segment y0 y1: the body lies in its
-// bounding sphere, whose gauge |x - c| / R is at most g, so the distance from
-// the centre to the segment over R. An edge whose bound is no smaller than
-// the best gauge found so far (or than 1) cannot be the contact: its search
-// is skipped, with the same result.
-double segment_gauge_bound(const PlacedSuperquadric& s, const Vec3& y0, const Vec3& y1) {
+// Whether the gauge stays at or above `limit` all along the segment y0 y1, so
+// that its search can be skipped with the same result (an edge whose gauge
+// is no smaller than the best found so far, or than 1, cannot be the
+// contact). With w from the centre to the segment's closest point (|w| = d,
+// u = w / d), every point x of the segment has u . (x - c) >= d, and
+// u . (x - c) <= g(x) h(u) for any point of the body grown by g(x): so
+// g >= d / h(u). h(u) is bounded above by the bounding radius and by the
+// oriented box's reach (no powers), and then taken exactly.
+bool segment_gauge_at_least(const PlacedSuperquadric& s, const Vec3& y0, const Vec3& y1, double limit,
+                            NarrowPhaseCounts& counts) {
   const Vec3 e = y1 - y0;
   const double ee = dot(e, e);
   const double t = ee > 0 ? std::clamp(dot(s.centre - y0, e) / ee, 0.0, 1.0) : 0.0;
-  return norm(y0 + e * t - s.centre) / s.bounding_radius();
+  const Vec3 w = y0 + e * t - s.centre;
+  const double d = norm(w);
+  if (!(d > 0)) return false;
+  if (d >= limit * s.bounding_radius()) return true;
+  const Vec3 ub = transpose_times(s.rotation, w / d);
+  const Vec3& h = s.shape->half_axes;
+  if (d >= limit * (h.x * std::fabs(ub.x) + h.y * std::fabs(ub.y) + h.z * std::fabs(ub.z))) return true;
+  ++counts.evaluations;
+  return d >= limit * s.support_about_centre(w / d);
 }
 
 // The smallest gauge on the circle centre + r (cos t u + sin t v): sampled,
@@ -242,7 +273,7 @@ SurfaceContact superquadric_rectangle_contact(const PlacedSuperquadric& s, const
                           centre + u * half_u + v * half_v, centre - u * half_u + v * half_v};
   GaugeMinimum best;
   for (int k = 0; k < 4; ++k) {
-    if (segment_gauge_bound(s, corner[k], corner[(k + 1) % 4]) >= std::min(best.sigma, 1.0)) continue;
+    if (segment_gauge_at_least(s, corner[k], corner[(k + 1) % 4], std::min(best.sigma, 1.0), out.counts)) continue;
     const GaugeMinimum g = min_on_segment(s, corner[k], corner[(k + 1) % 4], out.counts);
     if (g.sigma < best.sigma) best = g;
   }
@@ -384,7 +415,7 @@ SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const 
   GaugeMinimum best;
   int feature = 0;
   for (int k = 0; k < 3; ++k) {
-    if (segment_gauge_bound(s, v[k], v[(k + 1) % 3]) >= std::min(best.sigma, 1.0)) continue;
+    if (segment_gauge_at_least(s, v[k], v[(k + 1) % 3], std::min(best.sigma, 1.0), out.counts)) continue;
     const GaugeMinimum g = min_on_segment(s, v[k], v[(k + 1) % 3], out.counts);
     if (g.sigma < best.sigma) {
       best = g;

@@ -103,6 +103,24 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
     }
     filled = 0;
   };
+  // Superquadrics with spheres, the same way (the superquadric first; swapped
+  // back where the sphere is the pair's i).
+  PlacedSuperquadric sphere_first[kBlock];
+  PlacedSphere sphere[kBlock];
+  PairWarmStart* sphere_warm[kBlock];
+  PairContact sphere_contact[kBlock];
+  std::size_t sphere_pair[kBlock];
+  bool sphere_is_i[kBlock];
+  std::size_t spheres = 0;
+  auto flush_spheres = [&] {
+    superquadric_sphere_contacts(sphere_first, sphere, sphere_warm, spheres, sphere_contact);
+    for (std::size_t l = 0; l < spheres; ++l) {
+      tally.add(sphere_contact[l].counts);
+      const PairContact c = sphere_is_i[l] ? swapped(sphere_contact[l]) : sphere_contact[l];
+      results[sphere_pair[l]] = finish(p, b, shapes, m, r_eq, pairs[sphere_pair[l]], c, history_dt);
+    }
+    spheres = 0;
+  };
   for (std::size_t k = 0; k < count; ++k) {
     Pair& pair = pairs[k];
     const auto i = static_cast<std::size_t>(pair.key >> 32), j = static_cast<std::size_t>(pair.key & kLow);
@@ -129,17 +147,21 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
           c = superquadric_contact(a, c_j, &pair.warm);
           tally.add(c.counts);
         }
-      } else if (si) {
-        c = superquadric_sphere_contact(placed(p, b, i), PlacedSphere{p.x[j], p.radius[j]}, &pair.warm);
-        tally.add(c.counts);
       } else {
-        c = swapped(superquadric_sphere_contact(placed(p, b, j), PlacedSphere{p.x[i], p.radius[i]}, &pair.warm));
-        tally.add(c.counts);
+        const std::size_t q = si ? i : j, o = si ? j : i;  // the superquadric, the sphere
+        sphere_first[spheres] = placed(p, b, q);
+        sphere[spheres] = PlacedSphere{p.x[o], p.radius[o]};
+        sphere_warm[spheres] = &pair.warm;
+        sphere_is_i[spheres] = !si;
+        sphere_pair[spheres++] = k;
+        if (spheres == kBlock) flush_spheres();
+        continue;
       }
     }
     results[k] = finish(p, b, shapes, m, r_eq, pair, c, history_dt);
   }
   if (filled > 0) flush();
+  if (spheres > 0) flush_spheres();
 }
 
 ShapePairForces::Result ShapePairForces::finish(const Particles& p, const Bodies& b,
