@@ -36,6 +36,13 @@ struct PlacedSuperquadric {
   Vec3 support_point_world(const Vec3& u) const {
     return centre + rotation * demix::support_point(*shape, transpose_times(rotation, u));
   }
+  // Both at once: the same numbers as the two calls above, half the powers.
+  double support_and_point_world(const Vec3& u, Vec3& point) const {
+    Vec3 body;
+    const double h = support_and_point(*shape, transpose_times(rotation, u), body);
+    point = centre + rotation * body;
+    return h;
+  }
 };
 
 // A superquadric in its own body frame (centre 0, no rotation): the first

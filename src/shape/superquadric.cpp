@@ -159,6 +159,22 @@ double support(const Superquadric& s, const Vec3& u) {
   return lp_norm<2>(w, s.q1, false).value;
 }
 
+double support_and_point(const Superquadric& s, const Vec3& u, Vec3& point) {
+  const Vec3& a = s.half_axes;
+  if (s.equal_exponents) {
+    const double v[3] = {a.x * u.x, a.y * u.y, a.z * u.z};
+    const LpNorm<3> n = lp_norm<3>(v, s.q1, false);
+    point = {a.x * n.grad[0], a.y * n.grad[1], a.z * n.grad[2]};
+    return n.value;
+  }
+  const double v[2] = {a.x * u.x, a.y * u.y};
+  const LpNorm<2> in = lp_norm<2>(v, s.q2, false);
+  const double w[2] = {in.value, a.z * u.z};
+  const LpNorm<2> out = lp_norm<2>(w, s.q1, false);
+  point = {a.x * out.grad[0] * in.grad[0], a.y * out.grad[0] * in.grad[1], a.z * out.grad[1]};
+  return out.value;
+}
+
 Vec3 support_point(const Superquadric& s, const Vec3& u) {
   const Vec3& a = s.half_axes;
   if (s.equal_exponents) {

@@ -67,6 +67,8 @@ Vec3 surface_point(const Superquadric& s, double eta, double omega);
 // for n1 != n2 the nested dual h = (( |a u_x|^q2 + |b u_y|^q2 )^(q1/q2) + |c u_z|^q1)^(1/q1).
 double support(const Superquadric& s, const Vec3& u);
 Vec3 support_point(const Superquadric& s, const Vec3& u);
+// Both at once (one set of powers): h(u), and the point in `point`.
+double support_and_point(const Superquadric& s, const Vec3& u, Vec3& point);
 
 // Radius of the smallest sphere about the centre that holds the body:
 // the largest |x| on the surface, exact (a concave maximisation over the

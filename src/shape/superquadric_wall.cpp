@@ -29,15 +29,15 @@ bool box_clears_plane(const PlacedSuperquadric& s, const Vec3& point, const Vec3
 // The particle against a plane through `point` with unit normal m towards it.
 SurfaceContact plane_side(const PlacedSuperquadric& s, const Vec3& point, const Vec3& m, SurfaceContact out) {
   if (box_clears_plane(s, point, m)) return out;
-  const double reach = s.support_about_centre(-m);  // how far the particle extends towards the plane
-  out.counts.evaluations += 1;
+  Vec3 deepest;
+  const double reach = s.support_and_point_world(-m, deepest);  // how far the particle extends towards the plane
+  out.counts.evaluations += 2;
   const double overlap = reach - dot(s.centre - point, m);
   if (!(overlap > 0)) return out;
   out.touching = true;
   out.normal = m;
   out.overlap = overlap;
-  out.particle_point = s.support_point_world(-m);
-  out.counts.evaluations += 1;
+  out.particle_point = deepest;
   out.point = out.particle_point + m * overlap;
   return out;
 }
@@ -50,9 +50,10 @@ Vec3 plane_touch_point(const PlacedSuperquadric& s, const Vec3& point, const Vec
     sigma = 1e300;
     return s.centre;
   }
-  const double reach = s.support_about_centre(-m);
+  Vec3 deepest;
+  const double reach = s.support_and_point_world(-m, deepest);
   sigma = dot(s.centre - point, m) / reach;
-  return s.centre + (s.support_point_world(-m) - s.centre) * sigma;
+  return s.centre + (deepest - s.centre) * sigma;
 }
 
 struct GaugeMinimum {
