@@ -15,18 +15,26 @@ through the annuli from 25 % to 75 % of the heap's radius (where the flank is
 straight; the apex is rounded and the toe spreads). Asserted: each heap is a
 heap (taller than 4 diameters), its flank fits a line (residual below 1.5
 diameters), and the clump heap is at least 5 degrees steeper than the sphere
-heap, and both superquadric heaps (n = 4.55 and n = 10.05) at least 3 degrees
-steeper than the sphere heap (flat faces resist rolling; study 002 finds
-blocky particles slower in a drum's flowing layer for the same reason).
-Not asserted: the order between n = 4.55 and n = 10.05. Measured once:
-spheres 14.8, clumps 27.9, n = 4.55 22.1, n = 10.05 20.9 degrees. A 0.2 kg
-heap's flank spans 4 to 6 annuli, which resolves a 5-degree step but not the
-one or two degrees the literature reports between moderately and very blocky
-grains; a larger heap (its own run, not this check) would be needed.
+heap. The pour's feed region takes about 700 grains a second, below the
+0.2 kg/s asked for (demix warns): the heaps hold about 800 grains.
 
-The superquadric heaps cost two minutes more on two cores: they run with
---superquadrics (CTest label `long`, `make validate-long`), the spheres and
-clumps alone in `make validate`.
+With --superquadrics (CTest label `long`, `make validate-long`, about 25
+minutes on two cores): heaps four times as long in the pouring (4.1 s, about
+2,900 grains of n = 4.55 and 2,100 of n = 10.05, whose larger bounding
+spheres the feed region fits fewer of), of spheres and of both superquadrics,
+each with seeds 4 and 5. Asserted on the means of the two seeds: both
+superquadric heaps at least 3 degrees steeper than the sphere heap (flat
+faces resist rolling; study 002 finds blocky particles slower in a drum's
+flowing layer for the same reason), and the n = 10.05 heap steeper than the
+n = 4.55 heap (blockier grains stand steeper: Podlozhnyuk, Pirker & Kloss
+2017, Comp. Part. Mech. 4, and Wiacek, Molenda, Horabik & Ooi 2012, Powder
+Technol. 217, find the angle of repose rising with blockiness). Measured
+(2026-12-24): spheres 26.5 (seed 5), n = 4.55 34.8 and 34.5, n = 10.05 38.5
+and 35.3 degrees. The small heaps of the default check cannot resolve that
+order (their flanks span 4 to 6 annuli: n = 4.55 22.1, n = 10.05 20.9
+degrees), which is why the superquadric heaps are the larger ones; one seed
+can put the two within a degree of each other (seed 5), two seeds give a
+mean difference of 2.3 degrees.
 
 usage: repose_check.py <demix> <repo root> <scratch dir> [--superquadrics]"""
 import csv
@@ -127,39 +135,61 @@ if SUPERQUADRICS:
     sys.argv.remove("--superquadrics")
 
 
-def main(demix, root, out):
-    d = 0.004
-    results = {}
-    procs = []
-    kinds = (("spheres", ""), ("clumps", CLUMP))
-    if SUPERQUADRICS:
-        kinds += (("superquadrics_n4.55", SQ.format(n=4.55)), ("superquadrics_n10.05", SQ.format(n=10.05)))
-    checks = []
-    for k in range(0, len(kinds), 2):  # two at a time on two cores
+def run_heaps(demix, out, kinds, checks):
+    """Runs the (name, scenario text) heaps two at a time on two cores."""
+    for k in range(0, len(kinds), 2):
         pair = []
-        for what, shape in kinds[k:k + 2]:
+        for what, text in kinds[k:k + 2]:
             path = f"{out}_{what}.toml"
             with open(path, "w") as f:
-                f.write(SCENARIO.format(what=what, shape=shape))
+                f.write(text)
             pair.append((what, subprocess.Popen([demix, "run", path, "--out", f"{out}_{what}", "--quiet", "--threads",
                                                  "1", "--overwrite"])))
         for what, p in pair:
             checks.append((p.wait() == 0, f"the {what} heap ran"))
-            procs.append((what, p))
-    for what, _ in procs:
+
+
+def measure(out, kinds, d, checks):
+    results = {}
+    for what, _ in kinds:
         results[what] = heap_angle(os.path.join(f"{out}_{what}", "final_state.csv"), d)
         angle, height, resid, n = results[what]
         print(f"{what}: angle {angle:.1f} deg, height {height * 1000:.1f} mm, flank residual {resid * 1000:.2f} mm over {n} annuli")
         checks.append((height > 4 * d, f"the {what} heap is {height / d:.1f} diameters high (> 4)"))
         checks.append((resid < 1.5 * d and n >= 4, f"the {what} flank is straight: residual {resid / d:.2f} d over {n} annuli"))
-    a_s, a_c = results["spheres"][0], results["clumps"][0]
-    checks.append((a_c >= a_s + 5, f"clumps stand steeper: {a_c:.1f} deg against {a_s:.1f} deg for spheres (>= 5 deg more)"))
+    return results
+
+
+# The larger heaps of --superquadrics: four times as long a pour.
+def large(text, seed):
+    return text.replace("end = { time = 1.1 }", "end = { time = 4.1 }").replace("mass = 0.2\n", "mass = 0.8\n").replace(
+        "seed = 4", f"seed = {seed}")
+
+
+def main(demix, root, out):
+    d = 0.004
+    checks = []
     if not SUPERQUADRICS:
+        kinds = [(what, SCENARIO.format(what=what, shape=shape)) for what, shape in (("spheres", ""), ("clumps", CLUMP))]
+        run_heaps(demix, out, kinds, checks)
+        results = measure(out, kinds, d, checks)
+        a_s, a_c = results["spheres"][0], results["clumps"][0]
+        checks.append((a_c >= a_s + 5, f"clumps stand steeper: {a_c:.1f} deg against {a_s:.1f} deg for spheres (>= 5 deg more)"))
         return report("repose", checks)
-    a_4, a_10 = results["superquadrics_n4.55"][0], results["superquadrics_n10.05"][0]
-    checks.append((a_4 >= a_s + 3, f"superquadrics n = 4.55 stand steeper than spheres: {a_4:.1f} deg against {a_s:.1f} (>= 3 deg more)"))
+    shapes = (("spheres", ""), ("n4.55", SQ.format(n=4.55)), ("n10.05", SQ.format(n=10.05)))
+    kinds = []
+    for seed in (4, 5):
+        for what, shape in shapes:
+            kinds.append((f"{what}_seed{seed}", large(SCENARIO.format(what=what, shape=shape), seed)))
+    # The two superquadric heaps of a seed side by side (the longest runs), the spheres together.
+    order = [k for k in kinds if not k[0].startswith("spheres")] + [k for k in kinds if k[0].startswith("spheres")]
+    run_heaps(demix, out, order, checks)
+    results = measure(out, kinds, d, checks)
+    mean = {what: sum(results[f"{what}_seed{seed}"][0] for seed in (4, 5)) / 2 for what, _ in shapes}
+    a_s, a_4, a_10 = mean["spheres"], mean["n4.55"], mean["n10.05"]
+    checks.append((a_4 >= a_s + 3, f"superquadrics n = 4.55 stand steeper than spheres: {a_4:.1f} deg against {a_s:.1f} (>= 3 deg more, means of two seeds)"))
     checks.append((a_10 >= a_s + 3, f"superquadrics n = 10.05 stand steeper than spheres: {a_10:.1f} deg against {a_s:.1f} (>= 3 deg more)"))
-    print(f"repose: n = 10.05 against n = 4.55: {a_10:.1f} against {a_4:.1f} deg (reported, not asserted)")
+    checks.append((a_10 > a_4, f"n = 10.05 stands steeper than n = 4.55: {a_10:.1f} deg against {a_4:.1f} (means of two seeds)"))
     return report("repose", checks)
 
 
