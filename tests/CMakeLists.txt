@@ -37,7 +37,7 @@ set_tests_properties(validation_repose PROPERTIES LABELS validation TIMEOUT 600)
 add_test(NAME long_repose_superquadrics
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/validation/repose_check.py $<TARGET_FILE:demix>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/long_repose_superquadrics --superquadrics)
-set_tests_properties(long_repose_superquadrics PROPERTIES LABELS long TIMEOUT 1200)
+set_tests_properties(long_repose_superquadrics PROPERTIES LABELS long TIMEOUT 3600)
 
 # Study 002's shape segregation, on the stored runs of `make study002-shape` (seconds).
 add_test(NAME validation_study002_shape

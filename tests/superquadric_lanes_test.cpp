@@ -208,30 +208,70 @@ TEST(SuperquadricLanes, SuperquadricsWithSpheresOnTheLanes) {
   }
 }
 
-TEST(SuperquadricLanes, APairsResultDoesNotDependOnItsBatch) {
-  const WarmPairs w = warm_pairs(4.55, 203, 22);
-  std::vector<PairWarmStart> warm = w.warm;
-  const std::vector<PairContact> all = on_lanes(w, warm);
-  // The same pairs in reverse order, in batches of three.
-  for (std::size_t k = 0; k < w.a.size(); k += 3) {
-    const std::size_t first = w.a.size() - std::min(w.a.size(), k + 3), last = w.a.size() - k;
-    std::vector<PlacedSuperquadric> a, b;
-    std::vector<PairWarmStart> ws;
+bool same_warm(const PairWarmStart& x, const PairWarmStart& y) {
+  return std::memcmp(&x.midway_in_i, &y.midway_in_i, sizeof(Vec3)) == 0 &&
+         std::memcmp(&x.normal_in_i, &y.normal_in_i, sizeof(Vec3)) == 0 &&
+         std::memcmp(&x.mu, &y.mu, sizeof(double)) == 0 && std::memcmp(&x.growth, &y.growth, sizeof(double)) == 0 &&
+         x.has_midway == y.has_midway && x.has_normal == y.has_normal;
+}
+
+// The pairs of `all` (computed as one batch) again in reverse order, in
+// batches of three: the same contacts and warm starts to the bit.
+template <class B, class F>
+void expect_batch_independent(const std::vector<PlacedSuperquadric>& a, const std::vector<B>& b,
+                              const std::vector<PairWarmStart>& warm0, F contacts) {
+  std::vector<PairWarmStart> warm = warm0;
+  std::vector<PairWarmStart*> wp;
+  for (PairWarmStart& x : warm) wp.push_back(&x);
+  std::vector<PairContact> all(a.size());
+  contacts(a.data(), b.data(), wp.data(), a.size(), all.data());
+  int touching = 0, apart = 0;  // on the lanes: both batches exercised
+  for (const PairContact& c : all)
+    if (c.counts.on_lanes) ++(c.touching ? touching : apart);
+  EXPECT_GT(touching, 0);
+  EXPECT_GT(apart, 0);
+  for (std::size_t k = 0; k < a.size(); k += 3) {
+    const std::size_t first = a.size() - std::min(a.size(), k + 3), last = a.size() - k;
+    std::vector<PlacedSuperquadric> ra;
+    std::vector<B> rb;
+    std::vector<PairWarmStart> rw;
     for (std::size_t i = last; i-- > first;) {
-      a.push_back(w.a[i]);
-      b.push_back(w.b[i]);
-      ws.push_back(w.warm[i]);
+      ra.push_back(a[i]);
+      rb.push_back(b[i]);
+      rw.push_back(warm0[i]);
     }
-    std::vector<PairWarmStart*> wp;
-    for (PairWarmStart& x : ws) wp.push_back(&x);
-    std::vector<PairContact> out(a.size());
-    superquadric_contacts(a.data(), b.data(), wp.data(), a.size(), out.data());
+    std::vector<PairWarmStart*> rwp;
+    for (PairWarmStart& x : rw) rwp.push_back(&x);
+    std::vector<PairContact> out(ra.size());
+    contacts(ra.data(), rb.data(), rwp.data(), ra.size(), out.data());
     for (std::size_t i = 0; i < out.size(); ++i) {
       const std::size_t original = last - 1 - i;
       EXPECT_TRUE(same_bits(out[i], all[original])) << original;
-      EXPECT_EQ(std::memcmp(&ws[i].midway_in_i, &warm[original].midway_in_i, sizeof(Vec3)), 0) << original;
+      EXPECT_TRUE(same_warm(rw[i], warm[original])) << original;
     }
   }
+}
+
+TEST(SuperquadricLanes, APairsResultDoesNotDependOnItsBatch) {
+  // Two superquadrics, touching and apart at the last step.
+  const WarmPairs w = warm_pairs(4.55, 203, 22, -0.05, 0.08);
+  expect_batch_independent(w.a, w.b, w.warm, superquadric_contacts);
+  // A superquadric and a sphere.
+  Rng rng(26);
+  std::vector<PlacedSphere> spheres;
+  std::vector<PairWarmStart> warm;
+  for (std::size_t k = 0; k < w.a.size(); ++k) {
+    const Vec3 u = random_unit(rng);
+    const double r = rng.uniform(0.3, 1.5), t0 = 0.1 * r;
+    const double touch = t0 / superquadric_sphere_contact(w.a[k], PlacedSphere{u * t0, r}, nullptr).growth;
+    PlacedSphere s{u * (touch * (1 - rng.uniform(-0.05, 0.08))), r};
+    PairWarmStart ws;
+    superquadric_sphere_contact(w.a[k], s, &ws);
+    s.centre += random_unit(rng) * 1e-3;
+    spheres.push_back(s);
+    warm.push_back(ws);
+  }
+  expect_batch_independent(w.a, spheres, warm, superquadric_sphere_contacts);
 }
 
 // n = 2, a = b = c: the sphere contact (overlap, normal, point r_i - delta/2

@@ -19,7 +19,7 @@ heap. The pour's feed region takes about 700 grains a second, below the
 0.2 kg/s asked for (demix warns): the heaps hold about 800 grains.
 
 With --superquadrics (CTest label `long`, `make validate-long`, about 25
-minutes on two cores): heaps four times as long in the pouring (4.1 s, about
+minutes on two cores): heaps poured 3.7 times as long (4.1 s, about
 2,900 grains of n = 4.55 and 2,100 of n = 10.05, whose larger bounding
 spheres the feed region fits fewer of), of spheres and of both superquadrics,
 each with seeds 4 and 5. Asserted on the means of the two seeds: both
@@ -160,10 +160,14 @@ def measure(out, kinds, d, checks):
     return results
 
 
-# The larger heaps of --superquadrics: four times as long a pour.
+# The larger heaps of --superquadrics: a pour 3.7 times as long (the feed
+# region's rate, not the mass, sets the heap's size).
 def large(text, seed):
-    return text.replace("end = { time = 1.1 }", "end = { time = 4.1 }").replace("mass = 0.2\n", "mass = 0.8\n").replace(
-        "seed = 4", f"seed = {seed}")
+    for old, new in (("end = { time = 1.1 }", "end = { time = 4.1 }"), ("mass = 0.2\n", "mass = 0.8\n"),
+                     ("seed = 4", f"seed = {seed}")):
+        assert text.count(old) == 1, f"the heap scenario has no single '{old}' to change"
+        text = text.replace(old, new)
+    return text
 
 
 def main(demix, root, out):
