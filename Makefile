@@ -29,7 +29,7 @@ validate: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L validation
 
 # Validations too long for CI (CTest label `long`): the superquadric heaps of
-# the angle-of-repose check (two seeds of each, about 25 minutes on 2 cores).
+# the angle-of-repose check (two seeds of each, about 17 minutes on 2 cores).
 validate-long: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -L long
 

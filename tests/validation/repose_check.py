@@ -18,7 +18,7 @@ diameters), and the clump heap is at least 5 degrees steeper than the sphere
 heap. The pour's feed region takes about 700 grains a second, below the
 0.2 kg/s asked for (demix warns): the heaps hold about 800 grains.
 
-With --superquadrics (CTest label `long`, `make validate-long`, about 25
+With --superquadrics (CTest label `long`, `make validate-long`, about 17
 minutes on two cores): heaps poured 3.7 times as long (4.1 s, about
 2,900 grains of n = 4.55 and 2,100 of n = 10.05, whose larger bounding
 spheres the feed region fits fewer of), of spheres and of both superquadrics,
@@ -29,8 +29,8 @@ flowing layer for the same reason), and the n = 10.05 heap steeper than the
 n = 4.55 heap (blockier grains stand steeper: Podlozhnyuk, Pirker & Kloss
 2017, Comp. Part. Mech. 4, and Wiacek, Molenda, Horabik & Ooi 2012, Powder
 Technol. 217, find the angle of repose rising with blockiness). Measured
-(2026-12-24): spheres 26.5 (seed 5), n = 4.55 34.8 and 34.5, n = 10.05 38.5
-and 35.3 degrees. The small heaps of the default check cannot resolve that
+(2026-12-24, seeds 4 and 5): spheres 24.2 and 26.5, n = 4.55 34.8 and 34.5,
+n = 10.05 38.5 and 35.3 degrees. The small heaps of the default check cannot resolve that
 order (their flanks span 4 to 6 annuli: n = 4.55 22.1, n = 10.05 20.9
 degrees), which is why the superquadric heaps are the larger ones; one seed
 can put the two within a degree of each other (seed 5), two seeds give a
