@@ -90,17 +90,29 @@ BENCHMARK(BM_SphereContactLaw);
 // each visit to a pose moves body b between two poses one step apart (a turn
 // of 2e-3 rad and a shift of 1e-3 of the size), so the warm start always
 // sees one step of motion.
+// Each pose's body b one step of motion later, and (warm) each pair's warm
+// start from its first pose.
+struct MovedPairs {
+  std::vector<PlacedSuperquadric> moved;
+  std::vector<PairWarmStart> warm;
+};
+MovedPairs one_step_later(const PairSet& s, bool warm) {
+  MovedPairs m{s.b, std::vector<PairWarmStart>(kPoses)};
+  const Mat3 turn = to_matrix(from_axis_angle({0.3, 0.5, 0.8}, 2e-3));
+  for (int k = 0; k < kPoses; ++k) {
+    m.moved[k].rotation = turn * s.b[k].rotation;
+    m.moved[k].centre += Vec3{1e-6, 0, 0};
+    if (warm) superquadric_contact(s.a[k], s.b[k], &m.warm[k]);
+  }
+  return m;
+}
+
 void BM_SuperquadricPair(benchmark::State& state) {
   PairSet s = near_contact_pairs(state.range(0) / 100.0);
   const bool warm = state.range(1) == 1;
-  std::vector<PairWarmStart> w(kPoses);
-  std::vector<PlacedSuperquadric> moved = s.b;
-  const Mat3 turn = to_matrix(from_axis_angle({0.3, 0.5, 0.8}, 2e-3));
-  for (int k = 0; k < kPoses; ++k) {
-    moved[k].rotation = turn * s.b[k].rotation;
-    moved[k].centre += Vec3{1e-6, 0, 0};
-    if (warm) superquadric_contact(s.a[k], s.b[k], &w[k]);
-  }
+  MovedPairs m = one_step_later(s, warm);
+  std::vector<PlacedSuperquadric>& moved = m.moved;
+  std::vector<PairWarmStart>& w = m.warm;
   std::vector<char> phase(kPoses, 1);
   std::size_t k = 0;
   double iterations = 0, calls = 0;
@@ -125,14 +137,9 @@ BENCHMARK(BM_SuperquadricPair)
 // items are pairs. The same poses and motion, so the two compare per pair.
 void BM_SuperquadricPairLanes(benchmark::State& state) {
   PairSet s = near_contact_pairs(state.range(0) / 100.0);
-  std::vector<PairWarmStart> w(kPoses);
-  std::vector<PlacedSuperquadric> moved = s.b;
-  const Mat3 turn = to_matrix(from_axis_angle({0.3, 0.5, 0.8}, 2e-3));
-  for (int k = 0; k < kPoses; ++k) {
-    moved[k].rotation = turn * s.b[k].rotation;
-    moved[k].centre += Vec3{1e-6, 0, 0};
-    superquadric_contact(s.a[k], s.b[k], &w[k]);
-  }
+  MovedPairs m = one_step_later(s, true);
+  std::vector<PlacedSuperquadric>& moved = m.moved;
+  std::vector<PairWarmStart>& w = m.warm;
   std::vector<char> phase(kPoses / kLanes, 1);
   PlacedSuperquadric b[kLanes];
   PairWarmStart* wp[kLanes];

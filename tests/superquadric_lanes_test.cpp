@@ -143,6 +143,23 @@ TEST(SuperquadricLanes, PairsApartAtTheLastStepKeepTheirSeparatingAxis) {
   }
 }
 
+// A sphere of random radius beside superquadric a, overlapping by up to 8 %
+// of the touching distance or apart by up to 5 %, its warm start recorded
+// there, then moved by one step (of a random length up to 2e-3, or 1e-3).
+PlacedSphere warm_sphere(const PlacedSuperquadric& a, Rng& rng, bool random_step, PairWarmStart& warm) {
+  const Vec3 u = random_unit(rng);
+  const double r = rng.uniform(0.3, 1.5);
+  // The touching distance along u: the growth distance scales with the
+  // centres' distance, and is exact where the pair overlaps.
+  const double t0 = 0.1 * r;
+  const double touch = t0 / superquadric_sphere_contact(a, PlacedSphere{u * t0, r}, nullptr).growth;
+  PlacedSphere s{u * (touch * (1 - rng.uniform(-0.05, 0.08))), r};
+  superquadric_sphere_contact(a, s, &warm);
+  const Vec3 step = random_unit(rng);
+  s.centre += step * (random_step ? rng.uniform(0.0, 2e-3) : 1e-3);
+  return s;
+}
+
 // A superquadric with a sphere (superquadric_sphere_contacts): one step after
 // touching (overlap up to 8 %) or after being apart (gap up to 5 %), the
 // scalar solver's contact to its tolerances, or its result to the bit where
@@ -159,18 +176,8 @@ TEST(SuperquadricLanes, SuperquadricsWithSpheresOnTheLanes) {
     for (int k = 0; k < count; ++k) {
       shapes.push_back(make_superquadric({rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5)}, n));
       a.push_back(place(shapes.back(), {0, 0, 0}, random_orientation(rng)));
-      const Vec3 u = random_unit(rng);
-      const double r = rng.uniform(0.3, 1.5);
-      // The touching distance along u: the growth distance scales with the
-      // centres' distance, and is exact where the pair overlaps.
-      const double t0 = 0.1 * r;
-      const double touch = t0 / superquadric_sphere_contact(a.back(), PlacedSphere{u * t0, r}, nullptr).growth;
-      PlacedSphere s{u * (touch * (1 - rng.uniform(-0.05, 0.08))), r};
-      PairWarmStart w;
-      superquadric_sphere_contact(a.back(), s, &w);
-      s.centre += random_unit(rng) * rng.uniform(0.0, 2e-3);  // one step of motion
-      b.push_back(s);
-      warm.push_back(w);
+      warm.emplace_back();
+      b.push_back(warm_sphere(a.back(), rng, true, warm.back()));
     }
     std::vector<PairWarmStart> lane_warm = warm, scalar_warm = warm;
     std::vector<PairWarmStart*> wp;
@@ -199,7 +206,7 @@ TEST(SuperquadricLanes, SuperquadricsWithSpheresOnTheLanes) {
         EXPECT_NEAR(l.growth, s.growth, 1e-13 * s.growth) << n << " " << k;
       }
     }
-    // Measured (seed 25): 944, 946 and 959 of 1,000 on the lanes for n = 2,
+    // Measured (seed 25): 943, 948 and 960 of 1,000 on the lanes for n = 2,
     // 4.55 and 10.05, 607 of them touching.
     EXPECT_GT(on_lanes, 0.9 * count) << n;
     EXPECT_GT(touching, 0.5 * count) << n;
@@ -261,15 +268,8 @@ TEST(SuperquadricLanes, APairsResultDoesNotDependOnItsBatch) {
   std::vector<PlacedSphere> spheres;
   std::vector<PairWarmStart> warm;
   for (std::size_t k = 0; k < w.a.size(); ++k) {
-    const Vec3 u = random_unit(rng);
-    const double r = rng.uniform(0.3, 1.5), t0 = 0.1 * r;
-    const double touch = t0 / superquadric_sphere_contact(w.a[k], PlacedSphere{u * t0, r}, nullptr).growth;
-    PlacedSphere s{u * (touch * (1 - rng.uniform(-0.05, 0.08))), r};
-    PairWarmStart ws;
-    superquadric_sphere_contact(w.a[k], s, &ws);
-    s.centre += random_unit(rng) * 1e-3;
-    spheres.push_back(s);
-    warm.push_back(ws);
+    warm.emplace_back();
+    spheres.push_back(warm_sphere(w.a[k], rng, false, warm.back()));
   }
   expect_batch_independent(w.a, spheres, warm, superquadric_sphere_contacts);
 }

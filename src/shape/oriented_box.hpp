@@ -17,6 +17,13 @@ struct OrientedBox {
   Vec3 half;  // half-extents along them
 };
 
+// How far the box reaches from its centre along the unit direction u (its
+// support function): sum of half_i |u . axis_i|.
+inline double reach_along(const OrientedBox& b, const Vec3& u) {
+  const Vec3 ub = transpose_times(b.axes, u);
+  return b.half.x * std::fabs(ub.x) + b.half.y * std::fabs(ub.y) + b.half.z * std::fabs(ub.z);
+}
+
 // False when some axis separates the boxes (they cannot touch); true when no
 // axis does (they overlap, or touch). Boxes that touch along a face count as
 // overlapping. Edge-edge axes of nearly parallel edges are skipped by the

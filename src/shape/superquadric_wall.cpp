@@ -20,10 +20,7 @@ constexpr int kCircleSamples = 16;
 // any part of it, and no power need be taken (most of a mesh's candidate
 // triangles are clear).
 bool box_clears_plane(const PlacedSuperquadric& s, const Vec3& point, const Vec3& m) {
-  const Vec3 mb = transpose_times(s.rotation, m);
-  const Vec3& h = s.shape->half_axes;
-  const double box_reach = h.x * std::fabs(mb.x) + h.y * std::fabs(mb.y) + h.z * std::fabs(mb.z);
-  return dot(s.centre - point, m) >= box_reach;
+  return dot(s.centre - point, m) >= reach_along(bounding_box(s), m);
 }
 
 // The particle against a plane through `point` with unit normal m towards it.
@@ -115,9 +112,7 @@ bool segment_gauge_at_least(const PlacedSuperquadric& s, const Vec3& y0, const V
   const double d = norm(w);
   if (!(d > 0)) return false;
   if (d >= limit * s.bounding_radius()) return true;
-  const Vec3 ub = transpose_times(s.rotation, w / d);
-  const Vec3& h = s.shape->half_axes;
-  if (d >= limit * (h.x * std::fabs(ub.x) + h.y * std::fabs(ub.y) + h.z * std::fabs(ub.z))) return true;
+  if (d >= limit * reach_along(bounding_box(s), w / d)) return true;
   ++counts.evaluations;
   return d >= limit * s.support_about_centre(w / d);
 }
