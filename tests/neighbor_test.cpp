@@ -294,16 +294,20 @@ TEST(NeighborList, AppendedParticlesJoinTheListAsABuildWouldHaveThem) {
   Vec3 lo = p.x[0], hi = p.x[0];
   for (const Vec3& x : p.x)
     for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], x[d]), hi[d] = std::max(hi[d], x[d]);
-  for (int batch = 0; batch < 3; ++batch) {
+  // Batches 0 and 1 among the old ones, 2 a row of touching newcomers, 3
+  // astride the build's box, partly outside it (the search through the
+  // build's grids, whose edge cells take what lies beyond), on two threads.
+  for (int batch = 0; batch < 4; ++batch) {
     const std::size_t first_new = p.size();
     for (int k = 0; k < 25; ++k) {
       const Vec3 at =
-          batch < 2 ? Vec3{lo.x + (hi.x - lo.x) * u(rng), lo.y + (hi.y - lo.y) * u(rng), lo.z + (hi.z - lo.z) * u(rng)}
-                    : p.x[first_new - 1] + Vec3{0.3 * k, 0, 0};  // a row of touching newcomers
+          batch < 2    ? Vec3{lo.x + (hi.x - lo.x) * u(rng), lo.y + (hi.y - lo.y) * u(rng), lo.z + (hi.z - lo.z) * u(rng)}
+          : batch == 2 ? p.x[first_new - 1] + Vec3{0.3 * k, 0, 0}
+                       : Vec3{hi.x - 2 + 5 * u(rng), lo.y + (hi.y - lo.y) * u(rng), hi.z - 2 + 5 * u(rng)};
       p.add(static_cast<std::int64_t>(p.size()) + 1, 0, k % 3 == 0 ? 3.5 : 1.0, 1000, at);
     }
     ASSERT_FALSE(nl.covers(p));
-    ASSERT_TRUE(nl.append(p, first_new)) << "batch " << batch;
+    ASSERT_TRUE(nl.append(p, first_new, batch == 3 ? 2 : 1)) << "batch " << batch;
     ASSERT_TRUE(nl.covers(p));
     expect_well_formed(nl, p.size());
     EXPECT_EQ(list_pairs(nl), brute(p, skin)) << "batch " << batch;
@@ -324,7 +328,7 @@ TEST(NeighborList, AppendedParticlesJoinTheListAsABuildWouldHaveThem) {
     }
   EXPECT_EQ(kept, before.size());
   EXPECT_GT(fresh, 60u);
-  EXPECT_EQ(nl.appends(), 3u);
+  EXPECT_EQ(nl.appends(), 4u);
   // append refuses a list that does not cover the store up to first_new, and
   // an invalid one.
   const std::size_t n = p.size();
@@ -360,6 +364,21 @@ TEST(NeighborList, CompactionInPlaceKeepsTheListOfTheParticlesLeft) {
   EXPECT_LT(nl.pair_count(), pairs_before);
   for (std::size_t i = 0; i + 1 < nl.row_start().size(); ++i)
     for (std::int32_t k = nl.row_start()[i]; k < nl.row_start()[i + 1]; ++k) expect_id_tag(nl, p, i, k);
+  // Particles appended after the compaction join the compacted list as a
+  // build would have them (the build's grids hold the old numbers: append
+  // tests every particle then).
+  // Two batches of more than were removed: the second one's first number
+  // is beyond every number the grids knew.
+  const std::size_t removed = 1500 - p.size();
+  for (int batch = 0; batch < 2; ++batch) {
+    const std::size_t first_new = p.size();
+    for (std::size_t k = 0; k < removed; ++k)
+      p.add(static_cast<std::int64_t>(5000 + p.size()), 0, k % 3 == 0 ? 3.5 : 1.0, 1000,
+            p.x[(7 * k) % first_new] + Vec3{0.4, 0.2, 0});
+    ASSERT_TRUE(nl.append(p, first_new)) << "batch " << batch;
+    expect_well_formed(nl, p.size());
+    EXPECT_EQ(list_pairs(nl), brute(p, skin)) << "batch " << batch;
+  }
   // Not for a list that did not cover the store.
   nl.invalidate();
   std::vector<char> all(p.size(), 1);

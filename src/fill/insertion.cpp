@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 #include "fmt/format.h"
 
 namespace demix {
@@ -167,17 +168,29 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
     rmax = std::max(rmax, r);
   }
   const double reach = 2 * rmax + 1e-12;
-  std::vector<std::size_t> nearby;
-  double rmax_near = rmax;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    bool in = true;
-    for (int d = 0; d < 3; ++d)
-      in = in && p.x[i][d] > lo[d] - reach - p.radius[i] && p.x[i][d] < hi[d] + reach + p.radius[i];
-    if (in) {
-      nearby.push_back(i);
-      rmax_near = std::max(rmax_near, p.radius[i]);
+  // The particles near the region, in blocks of the store on the threads
+  // (a pour tests every particle at every batch: alone, the scan left the
+  // second thread idle for 3 % of the pour benchmark), joined in order.
+  const std::size_t blocks = sim.threads() > 1 && p.size() > 4096 ? static_cast<std::size_t>(sim.threads()) : 1;
+  std::vector<std::vector<std::size_t>> near_in(blocks);
+  std::vector<double> rmax_in(blocks, rmax);
+  parallel_for(sim.threads(), blocks, [&](std::size_t b) {
+    const std::size_t begin = p.size() * b / blocks, end = p.size() * (b + 1) / blocks;
+    const Vec3* x = p.x.data();
+    const double* radius = p.radius.data();
+    std::vector<std::size_t>& found = near_in[b];
+    for (std::size_t i = begin; i < end; ++i) {
+      const double pad = reach + radius[i];
+      // & rather than &&: no branch per coordinate (most particles are far)
+      const bool in = (x[i].x > lo.x - pad) & (x[i].x < hi.x + pad) & (x[i].y > lo.y - pad) &
+                      (x[i].y < hi.y + pad) & (x[i].z > lo.z - pad) & (x[i].z < hi.z + pad);
+      if (in) found.push_back(i);
     }
-  }
+    for (std::size_t i : found) rmax_in[b] = std::max(rmax_in[b], radius[i]);
+  });
+  std::vector<std::size_t> nearby = std::move(near_in[0]);
+  for (std::size_t b = 1; b < blocks; ++b) nearby.insert(nearby.end(), near_in[b].begin(), near_in[b].end());
+  const double rmax_near = *std::max_element(rmax_in.begin(), rmax_in.end());
   const double cell = 2 * rmax_near;
   const Vec3 glo = lo - Vec3{cell, cell, cell} * 2;
   int dims[3];

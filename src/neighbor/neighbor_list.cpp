@@ -11,54 +11,27 @@ namespace {
 
 std::uint64_t pair_key(std::uint32_t i, std::uint32_t j) { return (std::uint64_t(i) << 32) | j; }
 
-struct Grid {
-  double cell = 0;
-  Vec3 lo;
-  int nx = 1, ny = 1, nz = 1;
-  double rmax = 0;
-  std::vector<std::int32_t> start, items;
-
-  int clampi(double v, int n) const { return std::clamp(static_cast<int>(std::floor(v / cell)), 0, n - 1); }
-  int cx(double v) const { return clampi(v - lo.x, nx); }
-  int cy(double v) const { return clampi(v - lo.y, ny); }
-  int cz(double v) const { return clampi(v - lo.z, nz); }
-  std::size_t index(int ix, int iy, int iz) const { return (std::size_t(iz) * ny + iy) * nx + ix; }
-};
 
 // Sort pair keys (row << 32 | col), found in several lists, into `out`, and
 // each row's first index into `start` (rows + 1 entries): a counting sort by
 // row, O(pairs), then each short row by column with insertion sort. A full
 // std::sort of all keys cost more than the rest of a rebuild together.
-// With several threads each takes a block of rows: it reads every list and
-// keeps its rows' keys (the reads are sequential, the scattered writes are
-// what cost). Run alone, this was 1.7 % of the main thread's time in the silo
-// benchmark on two threads, the other idle. Any split gives the same rows.
+// With several threads each takes a run of lists of about equal numbers of
+// keys and counts their rows in its own histogram; the rows' places then
+// follow thread after thread within each row, each thread writes its keys
+// there, and the rows are sorted in blocks. Each key is read twice in all,
+// where a split by rows had every thread read every list (on the pour
+// benchmark that sort took as long on two threads as on one). The rows
+// come out sorted, so any split gives the same result.
 void sort_by_row(const std::vector<std::vector<std::uint64_t>>& found, std::size_t rows, int threads,
-                 std::vector<std::uint64_t>& out, std::vector<std::int32_t>& start) {
+                 std::vector<std::uint64_t>& out, std::vector<std::int32_t>& start,
+                 std::vector<std::vector<std::int32_t>>& counts) {
   start.assign(rows + 1, 0);
   std::size_t total = 0;
   for (const auto& f : found) total += f.size();
-  const std::size_t blocks = threads > 1 && total > 20000 ? static_cast<std::size_t>(threads) : 1;
-  auto block_rows = [&](std::size_t b) { return std::pair{rows * b / blocks, rows * (b + 1) / blocks}; };
-  parallel_for(threads, blocks, [&](std::size_t b) {
-    const auto [r0, r1] = block_rows(b);
-    for (const auto& f : found)
-      for (std::uint64_t k : f) {
-        const std::size_t r = k >> 32;
-        if (r >= r0 && r < r1) ++start[r + 1];
-      }
-  });
-  for (std::size_t r = 1; r <= rows; ++r) start[r] += start[r - 1];
   out.resize(total);
-  parallel_for(threads, blocks, [&](std::size_t b) {
-    const auto [r0, r1] = block_rows(b);
-    std::vector<std::int32_t> fill(start.begin() + static_cast<std::ptrdiff_t>(r0),
-                                   start.begin() + static_cast<std::ptrdiff_t>(r1));
-    for (const auto& f : found)
-      for (std::uint64_t k : f) {
-        const std::size_t r = k >> 32;
-        if (r >= r0 && r < r1) out[fill[r - r0]++] = k;
-      }
+  const std::size_t groups = threads > 1 && total > 20000 ? static_cast<std::size_t>(threads) : 1;
+  auto sort_rows = [&](std::size_t r0, std::size_t r1) {
     for (std::size_t r = r0; r < r1; ++r)
       for (std::int32_t a = start[r] + 1; a < start[r + 1]; ++a) {
         const std::uint64_t key = out[a];
@@ -66,7 +39,51 @@ void sort_by_row(const std::vector<std::vector<std::uint64_t>>& found, std::size
         for (; c > start[r] && out[c - 1] > key; --c) out[c] = out[c - 1];
         out[c] = key;
       }
+  };
+  if (groups == 1) {
+    for (const auto& f : found)
+      for (std::uint64_t k : f) ++start[(k >> 32) + 1];
+    for (std::size_t r = 1; r <= rows; ++r) start[r] += start[r - 1];
+    std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+    for (const auto& f : found)
+      for (std::uint64_t k : f) out[fill[k >> 32]++] = k;
+    sort_rows(0, rows);
+    return;
+  }
+  // Lists first[g] .. first[g + 1] - 1 are group g's.
+  std::vector<std::size_t> first(groups + 1, found.size());
+  first[0] = 0;
+  {
+    std::size_t seen = 0, g = 1;
+    for (std::size_t l = 0; l < found.size() && g < groups; ++l) {
+      seen += found[l].size();
+      while (g < groups && seen * groups >= total * g) first[g++] = l + 1;
+    }
+  }
+  if (counts.size() < groups) counts.resize(groups);
+  parallel_for(threads, groups, [&](std::size_t g) {
+    std::vector<std::int32_t>& count = counts[g];
+    count.assign(rows, 0);
+    for (std::size_t l = first[g]; l < first[g + 1]; ++l)
+      for (std::uint64_t k : found[l]) ++count[k >> 32];
   });
+  // Each group's first place in each row, in the counts' place.
+  std::int32_t at = 0;
+  for (std::size_t r = 0; r < rows; ++r) {
+    start[r] = at;
+    for (std::size_t g = 0; g < groups; ++g) {
+      const std::int32_t c = counts[g][r];
+      counts[g][r] = at;
+      at += c;
+    }
+  }
+  start[rows] = at;
+  parallel_for(threads, groups, [&](std::size_t g) {
+    std::vector<std::int32_t>& fill = counts[g];
+    for (std::size_t l = first[g]; l < first[g + 1]; ++l)
+      for (std::uint64_t k : found[l]) out[fill[k >> 32]++] = k;
+  });
+  parallel_for(threads, groups, [&](std::size_t g) { sort_rows(rows * g / groups, rows * (g + 1) / groups); });
 }
 
 }  // namespace
@@ -164,6 +181,7 @@ void NeighborList::build(const Particles& p, int threads) {
   x_at_build_ = p.x;
   valid_ = true;
   ++builds_;
+  grid_rows_ = 0;
   if (n == 0) return;
 
   // Size levels: sorted distinct radii grouped greedily by level_ratio_.
@@ -205,9 +223,10 @@ void NeighborList::build(const Particles& p, int threads) {
       hi[d] = std::max(hi[d], x[d]);
     }
 
-  std::vector<Grid> grids(levels_);
+  std::vector<CellGrid>& grids = grids_;  // kept for append
+  grids.resize(levels_);
   for (int l = 0; l < levels_; ++l) {
-    Grid& g = grids[l];
+    CellGrid& g = grids[l];
     g.rmax = level_max[l];
     g.lo = lo;
     g.cell = 2 * g.rmax + skin_;
@@ -225,11 +244,11 @@ void NeighborList::build(const Particles& p, int threads) {
   }
   std::vector<std::size_t> cell_of(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const Grid& g = grids[level[i]];
+    const CellGrid& g = grids[level[i]];
     cell_of[i] = g.index(g.cx(p.x[i].x), g.cy(p.x[i].y), g.cz(p.x[i].z));
     ++grids[level[i]].start[cell_of[i] + 1];
   }
-  for (Grid& g : grids) {
+  for (CellGrid& g : grids) {
     for (std::size_t c = 1; c < g.start.size(); ++c) g.start[c] += g.start[c - 1];
     g.items.assign(g.start.back(), 0);
   }
@@ -239,6 +258,7 @@ void NeighborList::build(const Particles& p, int threads) {
     for (std::size_t i = 0; i < n; ++i)
       grids[level[i]].items[fill[level[i]][cell_of[i]]++] = static_cast<std::int32_t>(i);
   }
+  grid_rows_ = n;
   // Positions and radii copied in cell order, so that scanning a cell reads
   // contiguous memory.
   struct Packed {
@@ -275,7 +295,7 @@ void NeighborList::build(const Particles& p, int threads) {
   // pairs in another order, which sort_by_row makes the same rows.
   static const int kRows[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};  // (dy, dz) of the forward rows
   auto same_level = [&](int l, int iz, std::vector<std::uint64_t>& out) {
-    const Grid& g = grids[l];
+    const CellGrid& g = grids[l];
     const auto& pk = packed[l];
     std::size_t m = 0;
     for (int iy = 0; iy < g.ny; ++iy)
@@ -320,10 +340,10 @@ void NeighborList::build(const Particles& p, int threads) {
   };
   // Pairs across levels: each large particle scans the grids of smaller ones.
   auto across_levels = [&](int big, std::size_t kb, std::vector<std::uint64_t>& out) {
-    const Grid& gb = grids[big];
+    const CellGrid& gb = grids[big];
     const Packed& pi = packed[big][kb];
     for (int l = 0; l < big; ++l) {
-      const Grid& g = grids[l];
+      const CellGrid& g = grids[l];
       const double range = pi.r + g.rmax + skin_;
       const int x0 = g.cx(pi.x - range), x1 = g.cx(pi.x + range);
       const int y0 = g.cy(pi.y - range), y1 = g.cy(pi.y + range);
@@ -363,7 +383,7 @@ void NeighborList::build(const Particles& p, int threads) {
       Schedule::Dynamic);
   for (std::size_t s = slabs.size(); s < found.size(); ++s) found[s].clear();
   std::vector<std::uint64_t>& pairs = sorted_;
-  sort_by_row(found, n, threads, pairs, row_start_);
+  sort_by_row(found, n, threads, pairs, row_start_, row_counts_);
   bool erased = false;  // row_start_ then counts pairs no longer there
   // Spheres of one rigid body never contact each other: they move together.
   if (std::any_of(p.body.begin(), p.body.end(), [](std::int32_t b) { return b >= 0; }))
@@ -470,6 +490,29 @@ void NeighborList::build(const Particles& p, int threads) {
 // i, so it goes at the end of row i, and only the rows from the first one that
 // gains a pair move. Each new particle is tested against every particle
 // before it: fine for the few of a pour's batch, a rebuild beyond.
+// The same test as append's search of every particle, on the same numbers
+// (the places at the build, the radii), so it finds the same pairs.
+void NeighborList::pairs_through_grids(const Particles& p, std::size_t j, std::vector<std::uint64_t>& out) const {
+  const Vec3 xj = x_at_build_[j];
+  const double rj = p.radius[j];
+  for (const CellGrid& g : grids_) {
+    const double range = rj + g.rmax + skin_;
+    const int x0 = g.cx(xj.x - range), x1 = g.cx(xj.x + range);
+    const int y0 = g.cy(xj.y - range), y1 = g.cy(xj.y + range);
+    const int z0 = g.cz(xj.z - range), z1 = g.cz(xj.z + range);
+    for (int iz = z0; iz <= z1; ++iz)
+      for (int iy = y0; iy <= y1; ++iy) {
+        const std::int32_t k0 = g.start[g.index(x0, iy, iz)], k1 = g.start[g.index(x1, iy, iz) + 1];
+        for (std::int32_t k = k0; k < k1; ++k) {
+          const auto i = static_cast<std::size_t>(g.items[k]);
+          const double cut = p.radius[i] + rj + skin_;
+          if (norm2(x_at_build_[i] - xj) < cut * cut)
+            out.push_back(pair_key(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)));
+        }
+      }
+  }
+}
+
 bool NeighborList::append(const Particles& p, std::size_t first_new, int threads) {
   const std::size_t n = p.size();
   if (!valid_ || has_pending_ || x_at_build_.size() != first_new || first_new == 0 || n <= first_new) return false;
@@ -481,24 +524,41 @@ bool NeighborList::append(const Particles& p, std::size_t first_new, int threads
                   [](std::uint8_t s) { return s != 0; }))
     return false;
   x_at_build_.insert(x_at_build_.end(), p.x.begin() + static_cast<std::ptrdiff_t>(first_new), p.x.end());
-  // The new pairs, by row and then column (j ascending for each i); the
-  // rows in blocks on the threads (alone, the scan was 1.5 % of the pour
-  // benchmark's main thread on two, the other idle), joined in order.
-  const std::size_t blocks = threads > 1 && (n - first_new) * n > 20000 ? static_cast<std::size_t>(threads) : 1;
-  std::vector<std::vector<std::uint64_t>>& found = found_;
-  if (found.size() < blocks) found.resize(blocks);
-  parallel_for(threads, blocks, [&](std::size_t b) {
-    std::vector<std::uint64_t>& out = found[b];
-    out.clear();
-    for (std::size_t i = n * b / blocks; i < n * (b + 1) / blocks; ++i)
-      for (std::size_t j = std::max(first_new, i + 1); j < n; ++j) {
+  // The new pairs, by row and then column (j ascending for each i).
+  std::vector<std::uint64_t> added;
+  const std::size_t indexed = grid_rows_;  // never more than first_new: the grids came before them
+  if (indexed > 0 && indexed <= first_new) {
+    // Through the build's grids, each new particle against the particles
+    // they hold, and against those appended since one by one: a pour's
+    // batch of one or two spheres among 16,000 searched only its own cells
+    // (testing every particle was 4 % of the pour benchmark's time).
+    for (std::size_t j = first_new; j < n; ++j) {
+      pairs_through_grids(p, j, added);
+      for (std::size_t i = indexed; i < j; ++i) {
         const double cut = p.radius[i] + p.radius[j] + skin_;
         if (norm2(x_at_build_[i] - x_at_build_[j]) < cut * cut)
-          out.push_back(pair_key(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)));
+          added.push_back(pair_key(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)));
       }
-  });
-  std::vector<std::uint64_t> added;
-  for (std::size_t b = 0; b < blocks; ++b) added.insert(added.end(), found[b].begin(), found[b].end());
+    }
+    std::sort(added.begin(), added.end());
+  } else {
+    // Without grids (after a compaction or a restart), every particle is
+    // tested: the rows in blocks on the threads, joined in order.
+    const std::size_t blocks = threads > 1 && (n - first_new) * n > 20000 ? static_cast<std::size_t>(threads) : 1;
+    std::vector<std::vector<std::uint64_t>>& found = found_;
+    if (found.size() < blocks) found.resize(blocks);
+    parallel_for(threads, blocks, [&](std::size_t b) {
+      std::vector<std::uint64_t>& out = found[b];
+      out.clear();
+      for (std::size_t i = n * b / blocks; i < n * (b + 1) / blocks; ++i)
+        for (std::size_t j = std::max(first_new, i + 1); j < n; ++j) {
+          const double cut = p.radius[i] + p.radius[j] + skin_;
+          if (norm2(x_at_build_[i] - x_at_build_[j]) < cut * cut)
+            out.push_back(pair_key(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)));
+        }
+    });
+    for (std::size_t b = 0; b < blocks; ++b) added.insert(added.end(), found[b].begin(), found[b].end());
+  }
   ++appends_;
   const std::size_t old_rows = first_new, old_pairs = col_.size();
   row_start_.resize(n + 1, row_start_.back());
@@ -583,6 +643,7 @@ bool NeighborList::compact(const std::vector<std::int64_t>& old_to_new, const Pa
   rolling_.resize(out);
   touching_.resize(out);
   x_at_build_.resize(rows);
+  grid_rows_ = 0;  // the grids hold the old numbers
   fill_first();
   return true;
 }
@@ -631,6 +692,7 @@ void NeighborList::load(BinaryReader& r) {
   r.get(has_pending_);
   r.get(builds_);
   r.get_vector(shape_pairs_);
+  grid_rows_ = 0;
   fill_first();
 }
 

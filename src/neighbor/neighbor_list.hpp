@@ -15,6 +15,8 @@
 // r_i + r_j + skin, sorted by j. It is rebuilt when any particle has moved more
 // than half the skin since the last build (then no pair can have come into
 // contact unseen).
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -103,6 +105,26 @@ class NeighborList {
     std::uint64_t key;
     ContactHistory h;
   };
+  // One size level's cell grid: particles by cell (counting sort), cells of
+  // the level's largest diameter plus the skin; positions outside the box
+  // fall in its edge cells (clamped, so a range of positions maps to a range
+  // of cells, and a search by range misses no one).
+  struct CellGrid {
+    double cell = 0;
+    Vec3 lo;
+    int nx = 1, ny = 1, nz = 1;
+    double rmax = 0;
+    std::vector<std::int32_t> start, items;
+
+    int clampi(double v, int n) const { return std::clamp(static_cast<int>(std::floor(v / cell)), 0, n - 1); }
+    int cx(double v) const { return clampi(v - lo.x, nx); }
+    int cy(double v) const { return clampi(v - lo.y, ny); }
+    int cz(double v) const { return clampi(v - lo.z, nz); }
+    std::size_t index(int ix, int iy, int iz) const { return (std::size_t(iz) * ny + iy) * nx + ix; }
+  };
+  // append's search for the pairs of particle j (one of the new) among
+  // particles 0 .. grid_rows_ - 1, through the last build's grids.
+  void pairs_through_grids(const Particles& p, std::size_t j, std::vector<std::uint64_t>& out) const;
   // The pairs with a history, under the numbers of old_to_new (-1: gone), by key.
   std::vector<Carried> extract(const std::vector<std::int64_t>& old_to_new) const;
 
@@ -124,7 +146,14 @@ class NeighborList {
   std::vector<Vec3> old_tangential_, old_rolling_;
   std::vector<std::vector<std::uint64_t>> found_;
   std::vector<std::uint64_t> sorted_;
+  std::vector<std::vector<std::int32_t>> row_counts_;  // the sort's rows per thread
   std::vector<std::uint64_t> shape_pairs_;
+  // The last build's grids, kept for append: they index particles
+  // 0 .. grid_rows_ - 1 at their places at the build. A compaction
+  // renumbers the particles, and a checkpoint does not hold them: then
+  // grid_rows_ is 0 and append tests every particle (same pairs, slower).
+  std::vector<CellGrid> grids_;
+  std::size_t grid_rows_ = 0;
   bool has_pending_ = false;
   std::uint64_t builds_ = 0;
   std::uint64_t appends_ = 0;  // not in checkpoints: a count for the curious
