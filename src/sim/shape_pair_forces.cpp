@@ -14,21 +14,26 @@ namespace {
 constexpr std::uint64_t kLow = 0xffffffffu;
 
 // Every particle's volume-equivalent radius (a sphere's radius), once per
-// step rather than twice per contact (a cube root each).
-void equivalent_radii(const Particles& p, const Bodies& b, int threads, std::vector<double>& out) {
+// step rather than twice per contact (a cube root each), and every
+// superquadric's placement (its rotation matrix from its quaternion), once
+// per step rather than once per pair it is in (four on the settled bed).
+void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<double>& r_eq,
+                  std::vector<PlacedSuperquadric>& placed) {
   const std::size_t n = p.size();
-  out.resize(n);
+  r_eq.resize(n);
+  placed.resize(n);
   const std::size_t chunks = n > 4096 ? static_cast<std::size_t>(std::max(threads, 1)) : 1;
   parallel_for(static_cast<int>(chunks), chunks, [&](std::size_t t) {
-    for (std::size_t i = n * t / chunks; i < n * (t + 1) / chunks; ++i)
-      out[i] = p.shaped[i] ? std::cbrt(3 * b.volume[static_cast<std::size_t>(p.body[i])] / (4 * std::numbers::pi))
-                           : p.radius[i];
+    for (std::size_t i = n * t / chunks; i < n * (t + 1) / chunks; ++i) {
+      if (!p.shaped[i]) {
+        r_eq[i] = p.radius[i];
+        continue;
+      }
+      const auto k = static_cast<std::size_t>(p.body[i]);
+      r_eq[i] = std::cbrt(3 * b.volume[k] / (4 * std::numbers::pi));
+      placed[i] = place(b.superquadric[k], b.x[k], b.q[k]);
+    }
   });
-}
-
-PlacedSuperquadric placed(const Particles& p, const Bodies& b, std::size_t i) {
-  const auto k = static_cast<std::size_t>(p.body[i]);
-  return place(b.superquadric[k], b.x[k], b.q[k]);
 }
 
 }  // namespace
@@ -83,8 +88,9 @@ void ShapePairForces::remap(const std::vector<std::int64_t>& map) {
 }
 
 void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                                     const MaterialTable& m, const double* r_eq, Pair* pairs, std::size_t count,
-                                     double history_dt, Result* results, NarrowPhaseTally& tally) {
+                                     const MaterialTable& m, const double* r_eq, const PlacedSuperquadric* placed,
+                                     Pair* pairs, std::size_t count, double history_dt, Result* results,
+                                     NarrowPhaseTally& tally) {
   // The pairs of superquadrics with a warm start wait in a batch for the SIMD
   // lanes (superquadric_contacts); the others are taken at once.
   // Eight lanes' worth at a time, so that both of superquadric_contacts's
@@ -129,7 +135,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
     if (norm2(p.x[i] - p.x[j]) < reach * reach) {
       const bool si = p.shaped[i], sj = p.shaped[j];
       if (si && sj) {
-        const PlacedSuperquadric a = placed(p, b, i), c_j = placed(p, b, j);
+        const PlacedSuperquadric &a = placed[i], &c_j = placed[j];
         // A pair with a normal from the last step goes to the lanes, which
         // test that axis before anything else (the oriented boxes only if it
         // no longer separates the pair).
@@ -149,7 +155,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
         }
       } else {
         const std::size_t q = si ? i : j, o = si ? j : i;  // the superquadric, the sphere
-        sphere_first[spheres] = placed(p, b, q);
+        sphere_first[spheres] = placed[q];
         sphere[spheres] = PlacedSphere{p.x[o], p.radius[o]};
         sphere_warm[spheres] = &pair.warm;
         sphere_is_i[spheres] = !si;
@@ -244,15 +250,15 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
   const std::size_t n = pairs_.size();
   if (n == 0) return;
   const auto start = std::chrono::steady_clock::now();
-  equivalent_radii(p, b, threads, r_eq_);
+  per_particle(p, b, threads, r_eq_, placed_);
   results_.resize(n);
   const int ranges = n > 256 ? std::max(threads, 1) : 1;
   thread_tally_.assign(static_cast<std::size_t>(ranges), NarrowPhaseTally{});
   // Each pair alone into its own result: any split gives the same numbers.
   parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
     const std::size_t lo = n * t / static_cast<std::size_t>(ranges), hi = n * (t + 1) / static_cast<std::size_t>(ranges);
-    evaluate_range(p, b, shapes, m, r_eq_.data(), pairs_.data() + lo, hi - lo, history_dt, results_.data() + lo,
-                   thread_tally_[t]);
+    evaluate_range(p, b, shapes, m, r_eq_.data(), placed_.data(), pairs_.data() + lo, hi - lo, history_dt,
+                   results_.data() + lo, thread_tally_[t]);
   });
   for (const NarrowPhaseTally& t : thread_tally_) tally_.merge(t);
   // Added in pair order.
@@ -277,8 +283,10 @@ void ShapePairForces::census(const Particles& p, const Bodies& b, const std::vec
   std::vector<Pair> copies = pairs_;
   std::vector<Result> results(copies.size());
   std::vector<double> r_eq;
-  equivalent_radii(p, b, 1, r_eq);
-  evaluate_range(p, b, shapes, m, r_eq.data(), copies.data(), copies.size(), 0.0, results.data(), ignored);
+  std::vector<PlacedSuperquadric> placed;
+  per_particle(p, b, 1, r_eq, placed);
+  evaluate_range(p, b, shapes, m, r_eq.data(), placed.data(), copies.data(), copies.size(), 0.0, results.data(),
+                 ignored);
   for (std::size_t k = 0; k < copies.size(); ++k) {
     const Result& r = results[k];
     if (!r.touching) continue;

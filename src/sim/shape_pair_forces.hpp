@@ -110,10 +110,12 @@ class ShapePairForces {
   // The contacts of pairs[0 .. count-1] into results[0 .. count-1], each
   // pair alone (its narrow phase on the SIMD lanes or not, then its law);
   // null history_dt: forces only.
-  // r_eq: every particle's volume-equivalent radius.
+  // r_eq: every particle's volume-equivalent radius; placed: every
+  // superquadric's placement, by particle.
   static void evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                             const MaterialTable& m, const double* r_eq, Pair* pairs, std::size_t count,
-                             double history_dt, Result* results, NarrowPhaseTally& tally);
+                             const MaterialTable& m, const double* r_eq, const PlacedSuperquadric* placed,
+                             Pair* pairs, std::size_t count, double history_dt, Result* results,
+                             NarrowPhaseTally& tally);
   // One pair's law from its narrow phase's contact c.
   static Result finish(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
                        const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c,
@@ -124,6 +126,7 @@ class ShapePairForces {
   bool remapped_ = false;  // pairs_ follow a renumbering the list has not been built for yet
   std::vector<Result> results_;
   std::vector<double> r_eq_;
+  std::vector<PlacedSuperquadric> placed_;
   std::vector<NarrowPhaseTally> thread_tally_;
   NarrowPhaseTally tally_;
 };
