@@ -305,5 +305,43 @@ TEST(SuperquadricWall, IterationCountsAreBounded) {
   }
 }
 
+
+// The edge searches that reached the iteration cap on study 002's quick
+// shape drum before rtsafe's bisections (superquadric_wall.cpp, SafeNewton):
+// n = 4.55 grains of 2 mm half-axes against an edge of the drum's mantle and
+// edges of its end cap (y = 15 mm), the poses as the run had them in the
+// mesh's frame. Each is the first edge of a triangle whose third corner lies
+// beyond the edge, away from the grain, in the wall's plane, so that the
+// edge is searched. Newton kept in its bracket alone took the cap's 60
+// iterations on each without converging; with the bisections 7 or 8.
+TEST(SuperquadricWall, DrumEdgesThatReachedTheCapConverge) {
+  struct Case {
+    double n;
+    Vec3 centre;
+    double rotation[9];
+    Vec3 y0, y1;
+  };
+  const Case cases[] = {
+      {4.55, {0.004050856904793851, 0.0031339296816382508, -0.04779903767781726}, {-0.8574979654078331, 0.5100775294208376, -0.06721720985998807, -0.511021232666509, -0.8595604975874727, -0.003612582342159774, -0.059619955429611085, 0.03125163943078425, 0.9977318256663257}, {0.003270156461507156, 0.015, -0.04989294616193018}, {0.0065263096110026, 0.0, -0.04957224306869052}},
+      {4.55, {0.004051113290500029, 0.0031336975772521193, -0.04779887754753173}, {-0.8574668772971962, 0.5101341371531166, -0.06718419791321023, -0.5110665245801544, -0.8595328191861642, -0.0037868450520540855, -0.05967882197026493, 0.03108850033261646, 0.9977334029465538}, {0.003270156461507156, 0.015, -0.04989294616193018}, {0.0065263096110026, 0.0, -0.04957224306869052}},
+      {4.55, {0.03789687060834593, 0.012915299473940711, -0.01434261854822019}, {0.6792322689385116, -0.053783528379516235, -0.7319500371662612, -0.10508702902453679, -0.9941619885642854, -0.02446746461533663, -0.7263609579013991, 0.09353754630604952, -0.6809188543928024}, {0.03156433764983686, 0.015, -0.010714648843438718}, {0.04734650647475529, 0.015, -0.01607197326515808}},
+      {4.55, {0.027845372755968014, 0.012904902275913238, 0.010676149273283543}, {-0.7565604588190169, -0.6464783531830631, 0.09839721041408384, -0.01432650197719759, -0.13404947655062235, -0.9908710759617526, 0.653766795954533, -0.7510635636896646, 0.09215476007849532}, {0.030795984417042892, 0.015, 0.012756114412169662}, {0.014947879025544807, 0.015, 0.007371478170316687}},
+      {4.55, {0.027845372755968014, 0.012904902275913238, 0.010676149273283543}, {-0.7565604588190169, -0.6464783531830631, 0.09839721041408384, -0.01432650197719759, -0.13404947655062235, -0.9908710759617526, 0.653766795954533, -0.7510635636896646, 0.09215476007849532}, {0.014947879025544807, 0.015, 0.007371478170316687}, {0.030795984417042892, 0.015, 0.012756114412169662}}};
+  for (const Case& k : cases) {
+    const Superquadric s = make_superquadric({0.001999999997821247, 0.001999999997821247, 0.001999999997821247}, k.n);
+    PlacedSuperquadric p{&s, k.centre, Mat3::identity()};
+    for (int r = 0; r < 9; ++r) p.rotation(r / 3, r % 3) = k.rotation[r];
+    // The wall's plane: the end cap's (normal y) or, for the mantle's edge
+    // along y, the plane through it facing the drum's axis.
+    const Vec3 edge = k.y1 - k.y0, mid = (k.y0 + k.y1) * 0.5;
+    const Vec3 normal = std::fabs(edge.y) > 0.5 * norm(edge) ? normalized(Vec3{mid.x, 0, mid.z}) : Vec3{0, 1, 0};
+    Vec3 away = normalized(cross(edge, normal));
+    if (dot(away, k.centre - mid) > 0) away = -away;
+    const SurfaceContact c = superquadric_triangle_contact(p, k.y0, k.y1, mid + away * 0.01);
+    EXPECT_TRUE(c.counts.converged) << "edge from " << k.y0.x << " " << k.y0.y << " " << k.y0.z;
+    EXPECT_LE(c.counts.iterations, 60);
+  }
+}
+
 }  // namespace
 }  // namespace demix

@@ -53,6 +53,31 @@ Vec3 plane_touch_point(const PlacedSuperquadric& s, const Vec3& point, const Vec
   return s.centre + (deepest - s.centre) * sigma;
 }
 
+// The next point of a Newton iteration on a derivative D (value d, slope
+// dd at t) kept inside the bracket [lo, hi] of its root: bisection where the
+// Newton point would leave the bracket, or where its step is more than half
+// the step before last (Press et al., Numerical Recipes, rtsafe). Newton
+// alone, on the flat faces of a blocky particle, could take steps that stay
+// inside the bracket yet shrink it by little, and ran into the iteration cap
+// (5 of 39 million wall tests on study 002's quick shape drum); with the
+// bisections the bracket halves at least every other step.
+class SafeNewton {
+ public:
+  double next(double t, double d, double dd, double lo, double hi) {
+    const double newton = dd > 0 ? t - d / dd : lo - 1;
+    const double before_last = last_;
+    if (newton > lo && newton < hi && std::fabs(2 * d) <= std::fabs(before_last * dd)) {
+      last_ = t - newton;
+      return newton;
+    }
+    last_ = 0.5 * (hi - lo);
+    return lo + last_;
+  }
+
+ private:
+  double last_ = 1e300;  // the last step taken (none yet: no limit)
+};
+
 struct GaugeMinimum {
   double sigma = 1e300;  // the smallest gauge found
   Vec3 y;                // where
@@ -80,6 +105,7 @@ GaugeMinimum min_on_segment(const PlacedSuperquadric& s, const Vec3& y0, const V
   // answer is the root of D, not the smallest value seen.
   double lo = 0, hi = 1, t = d0 / (d0 - d1);
   GaugeMinimum at_t;
+  SafeNewton newton;
   for (int it = 0; it < kMaxLineIterations; ++it) {
     ++counts.iterations;
     double d, dd;
@@ -88,9 +114,7 @@ GaugeMinimum min_on_segment(const PlacedSuperquadric& s, const Vec3& y0, const V
     if (std::fabs(d) <= 1e-13 * norm(g.grad) * norm(e) || hi - lo < 1e-15) break;
     if (it + 1 == kMaxLineIterations) counts.converged = false;
     (d < 0 ? lo : hi) = t;
-    double next = dd > 0 ? t - d / dd : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    t = next;
+    t = newton.next(t, d, dd, lo, hi);
   }
   return at_t;
 }
@@ -146,6 +170,7 @@ GaugeMinimum min_on_circle(const PlacedSuperquadric& s, const Vec3& centre, cons
   double dlo, ddx;
   deriv(lo, dlo, ddx);
   GaugeMinimum at_t{best_value, point(t), t};
+  SafeNewton newton;
   for (int it = 0; it < kMaxLineIterations; ++it) {
     ++counts.iterations;
     double d, dd;
@@ -154,9 +179,7 @@ GaugeMinimum min_on_circle(const PlacedSuperquadric& s, const Vec3& centre, cons
     if (hi - lo < 1e-15 || std::fabs(d) <= 1e-13 * g * r) break;
     // Keep the bracket where the derivative changes sign (its sign at lo is dlo's).
     ((d < 0) == (dlo < 0) ? lo : hi) = t;
-    double next = dd > 0 ? t - d / dd : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    t = next;
+    t = newton.next(t, d, dd, lo, hi);
   }
   return at_t.sigma <= best_value ? at_t : GaugeMinimum{best_value, point(k_best * step), k_best * step};
 }
