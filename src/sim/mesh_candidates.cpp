@@ -155,17 +155,32 @@ void MeshCandidates::find(const Wall& wall, const Particles& p, double margin, i
           // closest points of all of them on lanes (MeshSurface::within_each).
           thread_local std::vector<std::int32_t> near;
           thread_local std::vector<std::uint8_t> in;
-          near.clear();
+          // Each row of cells (x0 .. x1) is one run of in_cells_; every
+          // particle in it is written and kept when it passes, without a
+          // branch (about one in ten does on a cone's long thin triangles).
+          std::size_t scanned = 0;
           for (int z = z0; z <= z1; ++z)
-            for (int y = y0; y <= y1; ++y)
-              for (int x = x0; x <= x1; ++x) {
-                const std::size_t cc = (std::size_t(z) * ny + y) * nx + x;
-                for (std::int32_t k = cell_start_[cc]; k < cell_start_[cc + 1]; ++k) {
-                  const Sphere& sphere = in_cells_[static_cast<std::size_t>(k)];
-                  if (mesh.bound_reaches(ti, sphere.centre, sphere.reach))
-                    near.push_back(cell_items_[static_cast<std::size_t>(k)]);
-                }
+            for (int y = y0; y <= y1; ++y) {
+              const std::size_t row = (std::size_t(z) * ny + y) * nx;
+              scanned += static_cast<std::size_t>(cell_start_[row + x1 + 1] - cell_start_[row + x0]);
+            }
+          near.resize(scanned);
+          std::size_t kept = 0;
+          for (int z = z0; z <= z1; ++z)
+            for (int y = y0; y <= y1; ++y) {
+              const std::size_t row = (std::size_t(z) * ny + y) * nx;
+              for (std::int32_t k = cell_start_[row + x0]; k < cell_start_[row + x1 + 1]; ++k) {
+                const Sphere& sphere = in_cells_[static_cast<std::size_t>(k)];
+                // Its bounding sphere, then its plane (for the long thin
+                // triangles of a cone the sphere holds many particles far
+                // from the plane: 15 times the pairs kept in the pour
+                // benchmark); both are implied by within_each's test.
+                near[kept] = cell_items_[static_cast<std::size_t>(k)];
+                kept += mesh.bound_reaches(ti, sphere.centre, sphere.reach) &
+                        mesh.plane_reaches(ti, sphere.centre, sphere.reach);
               }
+            }
+          near.resize(kept);
           in.resize(near.size());
           mesh.within_each(ti, local_.data(), reach_.data(), near.data(), near.size(), in.data());
           for (std::size_t k = 0; k < near.size(); ++k)

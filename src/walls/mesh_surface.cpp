@@ -96,11 +96,22 @@ void MeshSurface::prepare() {
   centre_.resize(t.size());
   reach_.resize(t.size());
   corners_.resize(t.size());
+  plane_margin_.resize(t.size());
+  Vec3 box_lo = v.empty() ? Vec3{} : v[0], box_hi = box_lo;
+  for (const Vec3& x : v)
+    for (int d = 0; d < 3; ++d) box_lo[d] = std::min(box_lo[d], x[d]), box_hi[d] = std::max(box_hi[d], x[d]);
+  const double diagonal = norm(box_hi - box_lo);
   for (std::size_t k = 0; k < t.size(); ++k) {
     corners_[k] = {v[t[k][0]], v[t[k][1]], v[t[k][2]]};
     const Vec3 n = cross(v[t[k][1]] - v[t[k][0]], v[t[k][2]] - v[t[k][0]]);
     area_[k] = 0.5 * norm(n);
     normal_[k] = normalized(n);
+    // The plane test's margin: a nanometre per metre of the mesh. Its normal's
+    // direction is good to about 1e-16 |e1| |e2| / |e1 x e2| radians, which
+    // over the mesh's diagonal stays far below that when the edges meet at
+    // more than 1e-4 radians; a thinner sliver gets no plane test.
+    const double e1 = norm(v[t[k][1]] - v[t[k][0]]), e2 = norm(v[t[k][2]] - v[t[k][0]]);
+    plane_margin_[k] = norm(n) > 1e-4 * e1 * e2 ? 1e-9 * (1 + diagonal) : std::numeric_limits<double>::infinity();
     centre_[k] = (v[t[k][0]] + v[t[k][1]] + v[t[k][2]]) / 3.0;
     reach_[k] = std::max({norm(v[t[k][0]] - centre_[k]), norm(v[t[k][1]] - centre_[k]), norm(v[t[k][2]] - centre_[k])});
   }

@@ -77,6 +77,14 @@ class MeshSurface {
     const double reach = r + reach_[static_cast<std::size_t>(t)];
     return norm2(x - centre_[static_cast<std::size_t>(t)]) < reach * reach;
   }
+  // A necessary condition for within(t, x, r), for a cheap rejection: x is
+  // within r of t's plane (up to a margin far above the round-off of both
+  // tests; a triangle too thin for its normal to be trusted always passes).
+  bool plane_reaches(std::int32_t t, const Vec3& x, double r) const {
+    const auto k = static_cast<std::size_t>(t);
+    const double d = dot(x - corners_[k][0], normal_[k]), reach = r + plane_margin_[k];
+    return d * d < reach * reach;
+  }
   bool within(std::int32_t t, const Vec3& x, double r) const;
   // within(t, x[e], r[e]) for the spheres e = items[0] .. items[n - 1] at
   // once, on SIMD lanes (the same answers): out[k] is 1 when items[k]'s is.
@@ -98,6 +106,7 @@ class MeshSurface {
   std::vector<std::array<Vec3, 3>> corners_;  // each triangle's vertices, for the lanes' loads
   std::vector<Vec3> centre_;                  // bounding sphere of each triangle, to skip far ones cheaply
   std::vector<double> reach_;
+  std::vector<double> plane_margin_;  // plane_reaches's margin per triangle (infinite: no test)
   std::vector<std::array<std::int32_t, 3>> neighbour_;    // across edge k = (v[k], v[k+1]); -1 on a boundary
   std::vector<std::int32_t> vertex_start_, vertex_tris_;  // triangles around each vertex
   Vec3 lo_, hi_;
