@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <memory>
+#include <random>
 
 #include "test_support.hpp"
 #include "walls/mesh_surface.hpp"
@@ -85,6 +86,41 @@ TEST(MeshSurface, ConcaveCornerGivesOneContactPerFaceAndConvexEdgeOne) {
 // A sphere settling on the floor comes to the same overlap on the meshed as
 // on the analytic plane, for a fine and a coarse mesh, on a face, an edge and
 // a vertex.
+// plane_reaches is a necessary condition of within (the candidate lists'
+// cheap rejection, sim/mesh_candidates.cpp): over random triangles, from
+// well shaped ones to slivers whose normal cannot be trusted, and points
+// near them, within never holds where plane_reaches does not, and
+// plane_reaches rejects points off the plane.
+TEST(MeshSurface, PlaneTestNeverRejectsWhatWithinAccepts) {
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1);
+  TriangleMesh m;
+  for (int k = 0; k < 200; ++k) {
+    const Vec3 a{u(rng), u(rng), u(rng)}, e1{u(rng), u(rng), u(rng)};
+    // Every fourth a sliver: its third corner nearly on the first edge.
+    const double thin = k % 4 == 0 ? std::pow(10.0, -2 - 12 * (u(rng) + 1) / 2) : 1.0;
+    const Vec3 e2 = e1 * (0.5 + 0.4 * u(rng)) + Vec3{u(rng), u(rng), u(rng)} * thin;
+    const auto base = static_cast<std::int32_t>(m.vertices.size());
+    m.vertices.insert(m.vertices.end(), {a, a + e1, a + e2});
+    m.triangles.push_back({base, base + 1, base + 2});
+  }
+  const MeshSurface s(m);
+  int within = 0, rejected = 0;
+  for (std::int32_t t = 0; t < 200; ++t)
+    for (int k = 0; k < 500; ++k) {
+      const auto& tri = m.triangles[static_cast<std::size_t>(t)];
+      const Vec3 on = m.vertices[tri[0]] * 0.3 + m.vertices[tri[1]] * 0.3 + m.vertices[tri[2]] * 0.4;
+      const Vec3 x = on + Vec3{u(rng), u(rng), u(rng)} * 0.3;
+      const double r = 0.15 * (u(rng) + 1.001);
+      const bool in = s.within(t, x, r), plane = s.plane_reaches(t, x, r);
+      within += in;
+      rejected += !plane;
+      EXPECT_TRUE(plane || !in) << "triangle " << t << " point " << k;
+    }
+  EXPECT_GT(within, 10000);
+  EXPECT_GT(rejected, 10000);
+}
+
 TEST(MeshWall, RestingSphereHasTheAnalyticOverlap) {
   PairInput pi;
   pi.restitution = 0.3;
