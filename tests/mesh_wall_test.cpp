@@ -83,9 +83,6 @@ TEST(MeshSurface, ConcaveCornerGivesOneContactPerFaceAndConvexEdgeOne) {
   EXPECT_NEAR(out[0].normal.z, 1.0, 1e-12);
 }
 
-// A sphere settling on the floor comes to the same overlap on the meshed as
-// on the analytic plane, for a fine and a coarse mesh, on a face, an edge and
-// a vertex.
 // plane_reaches is a necessary condition of within (the candidate lists'
 // cheap rejection, sim/mesh_candidates.cpp): over random triangles, from
 // well shaped ones to slivers whose normal cannot be trusted, and points
@@ -121,6 +118,9 @@ TEST(MeshSurface, PlaneTestNeverRejectsWhatWithinAccepts) {
   EXPECT_GT(rejected, 10000);
 }
 
+// A sphere settling on the floor comes to the same overlap on the meshed as
+// on the analytic plane, for a fine and a coarse mesh, on a face, an edge and
+// a vertex.
 TEST(MeshWall, RestingSphereHasTheAnalyticOverlap) {
   PairInput pi;
   pi.restitution = 0.3;

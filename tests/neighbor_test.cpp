@@ -275,6 +275,36 @@ TEST(NeighborList, RebuildAfterParticlesWereAddedKeepsTheOldPairsHistories) {
   EXPECT_GT(fresh, 300u);
 }
 
+// On several threads a build sorts its pairs into rows by groups of the
+// search's lists, each thread counting its own (sort_by_row, taken from
+// 20,000 pairs up): the rows are those of one thread's build and of brute
+// force, histories carried alike, for one size level and for several.
+TEST(NeighborList, ThreadedBuildGivesTheSameRows) {
+  std::mt19937_64 rng(41);
+  for (const std::vector<double> radii : {std::vector<double>{1.0}, std::vector<double>{1.0, 1.0, 4.0}}) {
+    Particles p = random_particles(10000, radii, 0, 0, 0.45, rng);
+    const double skin = 2.0;
+    NeighborList one(skin), two(skin);
+    one.build(p, 1);
+    two.build(p, 2);
+    ASSERT_GT(one.pair_count(), 20000u) << "the threaded sort is not exercised";
+    expect_well_formed(two, p.size());
+    EXPECT_EQ(two.row_start(), one.row_start());
+    EXPECT_EQ(two.col(), one.col());
+    EXPECT_EQ(list_pairs(two), brute(p, skin));
+    // A second build carries the histories over the same way.
+    tag_pairs_by_id(one, p);
+    tag_pairs_by_id(two, p);
+    one.build(p, 1);
+    two.build(p, 2);
+    ASSERT_EQ(two.col(), one.col());
+    for (std::size_t k = 0; k < one.pair_count(); ++k) {
+      ASSERT_EQ(two.history(k).tangential, one.history(k).tangential) << k;
+      ASSERT_EQ(two.touching()[k], one.touching()[k]) << k;
+    }
+  }
+}
+
 // Particles appended to the store (an insertion) join the list without a
 // rebuild (NeighborList::append): with the old particles where they were at
 // the build, the list must be the brute-force list of all of them, in
@@ -296,7 +326,7 @@ TEST(NeighborList, AppendedParticlesJoinTheListAsABuildWouldHaveThem) {
     for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], x[d]), hi[d] = std::max(hi[d], x[d]);
   // Batches 0 and 1 among the old ones, 2 a row of touching newcomers, 3
   // astride the build's box, partly outside it (the search through the
-  // build's grids, whose edge cells take what lies beyond), on two threads.
+  // build's grids, whose edge cells take what lies beyond).
   for (int batch = 0; batch < 4; ++batch) {
     const std::size_t first_new = p.size();
     for (int k = 0; k < 25; ++k) {
@@ -367,8 +397,9 @@ TEST(NeighborList, CompactionInPlaceKeepsTheListOfTheParticlesLeft) {
   // Particles appended after the compaction join the compacted list as a
   // build would have them (the build's grids hold the old numbers: append
   // tests every particle then).
-  // Two batches of more than were removed: the second one's first number
-  // is beyond every number the grids knew.
+  // Two batches of as many as were removed: the second one's first number
+  // is the first the build's grids did not know, so stale grids would be
+  // used there.
   const std::size_t removed = 1500 - p.size();
   for (int batch = 0; batch < 2; ++batch) {
     const std::size_t first_new = p.size();

@@ -339,7 +339,7 @@ TEST(SuperquadricWall, DrumEdgesThatReachedTheCapConverge) {
     if (dot(away, k.centre - mid) > 0) away = -away;
     const SurfaceContact c = superquadric_triangle_contact(p, k.y0, k.y1, mid + away * 0.01);
     EXPECT_TRUE(c.counts.converged) << "edge from " << k.y0.x << " " << k.y0.y << " " << k.y0.z;
-    EXPECT_LE(c.counts.iterations, 60);
+    EXPECT_LE(c.counts.iterations, 30);  // its edges together; measured 7 or 8
   }
 }
 

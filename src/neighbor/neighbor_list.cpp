@@ -483,20 +483,16 @@ void NeighborList::build(const Particles& p, int threads) {
   });
 }
 
-// The pairs of particles first_new .. n-1, appended at the end of the store
-// since the build, found against the positions the list holds (the old
-// particles' at the build, the new ones' now) and merged into the rows in
-// place: a new pair (i, j) has j >= first_new > every column already in row
-// i, so it goes at the end of row i, and only the rows from the first one that
-// gains a pair move. Each new particle is tested against every particle
-// before it: fine for the few of a pour's batch, a rebuild beyond.
 // The same test as append's search of every particle, on the same numbers
-// (the places at the build, the radii), so it finds the same pairs.
+// (the places at the build, the radii), for the particles in the cells
+// within reach: so it finds the same pairs. The reach is widened by a
+// billionth, so that no rounding of a cell's bounds can leave out a
+// particle the test would keep (a wider search only tests more).
 void NeighborList::pairs_through_grids(const Particles& p, std::size_t j, std::vector<std::uint64_t>& out) const {
   const Vec3 xj = x_at_build_[j];
   const double rj = p.radius[j];
   for (const CellGrid& g : grids_) {
-    const double range = rj + g.rmax + skin_;
+    const double range = (rj + g.rmax + skin_) * (1 + 1e-9);
     const int x0 = g.cx(xj.x - range), x1 = g.cx(xj.x + range);
     const int y0 = g.cy(xj.y - range), y1 = g.cy(xj.y + range);
     const int z0 = g.cz(xj.z - range), z1 = g.cz(xj.z + range);
@@ -513,6 +509,15 @@ void NeighborList::pairs_through_grids(const Particles& p, std::size_t j, std::v
   }
 }
 
+// The pairs of particles first_new .. n-1, appended at the end of the store
+// since the build, found against the positions the list holds (the old
+// particles' at the build, the new ones' now) and merged into the rows in
+// place: a new pair (i, j) has j >= first_new > every column already in row
+// i, so it goes at the end of row i, and only the rows from the first one that
+// gains a pair move. Each new particle is tested against the particles in
+// the build's cells within its reach and against every particle appended
+// since (without the grids, against every particle before it): fine for the
+// few of a pour's batch, a rebuild beyond.
 bool NeighborList::append(const Particles& p, std::size_t first_new, int threads) {
   const std::size_t n = p.size();
   if (!valid_ || has_pending_ || x_at_build_.size() != first_new || first_new == 0 || n <= first_new) return false;

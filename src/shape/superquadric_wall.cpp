@@ -55,18 +55,19 @@ Vec3 plane_touch_point(const PlacedSuperquadric& s, const Vec3& point, const Vec
 
 // The next point of a Newton iteration on a derivative D (value d, slope
 // dd at t) kept inside the bracket [lo, hi] of its root: bisection where the
-// Newton point would leave the bracket, or where its step is more than half
-// the step before last (Press et al., Numerical Recipes, rtsafe). Newton
-// alone, on the flat faces of a blocky particle, could take steps that stay
-// inside the bracket yet shrink it by little, and ran into the iteration cap
-// (5 of 39 million wall tests on study 002's quick shape drum); with the
-// bisections the bracket halves at least every other step.
+// Newton point would leave the bracket, or where its step would be more
+// than half the last step taken. This is the test of rtsafe (Press et al.,
+// Numerical Recipes) made stricter: rtsafe compares with the step before
+// last. Newton alone, on the flat faces of a blocky particle, could take
+// steps that stayed inside the bracket yet shrank it by little, and ran into
+// the iteration cap (5 of 39 million wall tests on study 002's quick shape
+// drum). Here the steps at least halve from one to the next, or the bracket
+// does; the first step is not limited.
 class SafeNewton {
  public:
   double next(double t, double d, double dd, double lo, double hi) {
     const double newton = dd > 0 ? t - d / dd : lo - 1;
-    const double before_last = last_;
-    if (newton > lo && newton < hi && std::fabs(2 * d) <= std::fabs(before_last * dd)) {
+    if (newton > lo && newton < hi && std::fabs(2 * d) <= std::fabs(last_ * dd)) {
       last_ = t - newton;
       return newton;
     }

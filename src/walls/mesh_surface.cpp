@@ -106,7 +106,8 @@ void MeshSurface::prepare() {
     const Vec3 n = cross(v[t[k][1]] - v[t[k][0]], v[t[k][2]] - v[t[k][0]]);
     area_[k] = 0.5 * norm(n);
     normal_[k] = normalized(n);
-    // The plane test's margin: a nanometre per metre of the mesh. Its normal's
+    // The plane test's margin: 1 nm plus 1 nm per metre of the mesh's
+    // diagonal (coordinates in metres, as everywhere). Its normal's
     // direction is good to about 1e-16 |e1| |e2| / |e1 x e2| radians, which
     // over the mesh's diagonal stays far below that when the edges meet at
     // more than 1e-4 radians; a thinner sliver gets no plane test.
