@@ -48,7 +48,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
-find_package(OpenMP)
+find_package(Threads REQUIRED)
 
 file(GLOB_RECURSE DEMIX_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER DEMIX_SOURCES EXCLUDE REGEX ".*/apps/.*")
@@ -56,10 +56,8 @@ add_library(demix_core STATIC ${DEMIX_SOURCES})
 target_include_directories(demix_core PUBLIC src)
 target_compile_options(demix_core PRIVATE -Wall -Wextra -Wpedantic)
 target_compile_definitions(demix_core PUBLIC DEMIX_VERSION="${PROJECT_VERSION}")
-target_link_libraries(demix_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP Eigen3::Eigen)
-if(OpenMP_CXX_FOUND)
-  target_link_libraries(demix_core PUBLIC OpenMP::OpenMP_CXX)
-endif()
+target_link_libraries(demix_core PUBLIC fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP Eigen3::Eigen
+                                        Threads::Threads)
 
 # The command line: demix_main.cpp and one file per subcommand group.
 file(GLOB DEMIX_APP_SOURCES CONFIGURE_DEPENDS src/apps/*.cpp)

@@ -41,9 +41,10 @@ test-slurm: build
 
 # A real example: Brazil-nut segregation in a vibrated cylinder (about two
 # minutes); builds only the program. A second `make demo` replaces the first.
-# One thread: on a machine busy with other work, two OpenMP threads that wait
+# One thread: on a machine busy with other work, two threads that wait
 # for each other at every step's barriers ran a drum case 8 times slower than
-# one (OMP_WAIT_POLICY=passive made it 2 times slower); same results either way.
+# one (with OpenMP then; OMP_WAIT_POLICY=passive made it 2 times slower); same
+# results either way.
 demo: program
 	@$(BUILD)/demix run examples/study004_vibrated_bed/quick.toml --out $(DEMO_OUT) --overwrite
 	@$(PY) scripts/plot_heights.py $(DEMO_OUT)/timeseries.csv $(DEMO_OUT)/heights.png

@@ -20,10 +20,6 @@
 #include "run/run.hpp"
 #include "scenario/scenario.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 namespace {
 
 int check(const std::string& file) {
@@ -56,9 +52,6 @@ int check(const std::string& file) {
 int run(const std::string& file, const std::string& out, int threads, bool quiet, bool resume, bool overwrite) {
   using namespace demix;
   const Scenario sc = load_scenario(file);
-#ifdef _OPENMP
-  omp_set_num_threads(threads);
-#endif
   RunOptions opt;
   opt.out_dir = out;
   opt.threads = threads;

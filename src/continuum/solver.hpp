@@ -65,7 +65,7 @@ struct SolverOptions {
   double cfl = 0;
   double max_dt = std::numeric_limits<double>::infinity();
   double fixed_dt = 0; // > 0: this step (capped by the positivity bound all the same)
-  int threads = 1;     // OpenMP threads; any count gives the same bits
+  int threads = 1;     // threads (core/parallel.hpp); any count gives the same bits
 };
 
 class Solver {

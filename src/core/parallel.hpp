@@ -1,15 +1,18 @@
 #pragma once
-// Loops over an index range on `threads` OpenMP threads, or inline when one
-// thread is asked for (an OpenMP region with an `if` clause still costs a
-// runtime call, which dominates small systems stepped millions of times).
+// Loops over an index range on `threads` threads (thread_pool.hpp), or inline
+// when one thread is asked for, which is the common case of small systems
+// stepped millions of times and must cost nothing.
 // Reductions are left to the caller, who keeps per-index partial results and
 // combines them in index order, so results never depend on the thread count.
 #include <cstddef>
-#include <cstdint>
+#include <type_traits>
+
+#include "core/thread_pool.hpp"
 
 namespace demix {
 
-// Static: equal shares of indices, decided up front (cheap, for even work).
+// Static: equal shares of indices, decided up front (cheap, for even work);
+// index t of a loop of `threads` indices is always on the same thread.
 // Dynamic: each thread takes the next index when it is done with its last, for
 // a few coarse tasks of uneven cost, or cores that are not equally fast (a
 // virtual machine's cores are shared with other guests).
@@ -21,14 +24,9 @@ void parallel_for(int threads, std::size_t n, F&& body, Schedule schedule = Sche
     for (std::size_t i = 0; i < n; ++i) body(i);
     return;
   }
-  const auto count = static_cast<std::int64_t>(n);
-  if (schedule == Schedule::Dynamic) {
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-    for (std::int64_t i = 0; i < count; ++i) body(static_cast<std::size_t>(i));
-  } else {
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::int64_t i = 0; i < count; ++i) body(static_cast<std::size_t>(i));
-  }
+  using Callable = std::remove_reference_t<F>;
+  auto call = [](void* context, std::size_t i) { (*static_cast<Callable*>(context))(i); };
+  pool::run(threads, n, call, const_cast<void*>(static_cast<const void*>(&body)), schedule == Schedule::Dynamic);
 }
 
 }  // namespace demix
