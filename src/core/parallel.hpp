@@ -18,6 +18,15 @@ namespace demix {
 // virtual machine's cores are shared with other guests).
 enum class Schedule { Static, Dynamic };
 
+// The fewest particles for which a loop goes on several threads: below this,
+// starting the loop and waiting at its end cost more than the split saves.
+// Scans and the drift take a few nanoseconds per particle, the pair sweep and
+// the wall loop tens. Set on the pour benchmark (bench/pour), whose particle
+// count grows from none: with 4096 and 1000 (the numbers of OpenMP's 3.5 us
+// regions) its first quarter ran its drift on one thread.
+inline constexpr std::size_t kThreadedScanFrom = 1024;
+inline constexpr std::size_t kThreadedSweepFrom = 256;
+
 template <class F>
 void parallel_for(int threads, std::size_t n, F&& body, Schedule schedule = Schedule::Static) {
   if (threads <= 1 || n < 2) {

@@ -171,7 +171,7 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
   // The particles near the region, in blocks of the store on the threads
   // (a pour tests every particle at every batch: alone, the scan left the
   // second thread idle for 3 % of the pour benchmark), joined in order.
-  const std::size_t blocks = sim.threads() > 1 && p.size() > 4096 ? static_cast<std::size_t>(sim.threads()) : 1;
+  const std::size_t blocks = sim.threads() > 1 && p.size() >= kThreadedScanFrom ? static_cast<std::size_t>(sim.threads()) : 1;
   std::vector<std::vector<std::size_t>> near_in(blocks);
   std::vector<double> rmax_in(blocks, rmax);
   parallel_for(sim.threads(), blocks, [&](std::size_t b) {

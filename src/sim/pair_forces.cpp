@@ -106,7 +106,7 @@ void PairForces::compute(Particles& p, const MaterialTable& materials, NeighborL
   Vec3* rolling = nlist.rolling().data();
   auto& touching = nlist.touching();
   const std::size_t n = p.size();
-  const int ranges = threads > 1 && n > 1000 ? threads : 1;
+  const int ranges = threads > 1 && n >= kThreadedSweepFrom ? threads : 1;
   cut_ranges(nlist, n, ranges, step);
   const std::vector<std::size_t>& bound = bound_;
   parked_.resize(ranges);

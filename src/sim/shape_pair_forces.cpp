@@ -22,7 +22,7 @@ void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<
   const std::size_t n = p.size();
   r_eq.resize(n);
   placed.resize(n);
-  const std::size_t chunks = n > 4096 ? static_cast<std::size_t>(std::max(threads, 1)) : 1;
+  const std::size_t chunks = n >= kThreadedScanFrom ? static_cast<std::size_t>(std::max(threads, 1)) : 1;
   parallel_for(static_cast<int>(chunks), chunks, [&](std::size_t t) {
     for (std::size_t i = n * t / chunks; i < n * (t + 1) / chunks; ++i) {
       if (!p.shaped[i]) {

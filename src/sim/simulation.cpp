@@ -165,7 +165,7 @@ void Simulation::particles_compacted(const std::vector<std::int64_t>& map) {
 void Simulation::particles_reordered(const std::vector<std::int64_t>& order, const std::vector<std::int64_t>& map) {
   integrator_.particles_changed();
   body_integrator_.particles_changed();
-  walls_.reorder(order);
+  walls_.reorder(order, threads_);
   nlist_.remap(map);
   shape_pairs_.remap(map);
   bodies_follow_particles();

@@ -124,7 +124,7 @@ bool SphereVerlet::first_half(Particles& p, const NeighborList& nlist, double dt
   const bool check = nlist.covers(p);
   const double lo_hi[6] = {box ? box->lo.x : 0, box ? box->lo.y : 0, box ? box->lo.z : 0,
                            box ? box->hi.x : 0, box ? box->hi.y : 0, box ? box->hi.z : 0};
-  const int shares = n > 4096 ? std::max(threads, 1) : 1;
+  const int shares = n >= kThreadedScanFrom ? std::max(threads, 1) : 1;
   if (step % 50 == 0) balance_.update();
   balance_.cut(shares, n, 64, cut_);  // at multiples of 64: whole vectors
   moved_.assign(shares, 0);

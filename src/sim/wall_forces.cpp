@@ -55,8 +55,11 @@ void WallForces::compact_candidates(const std::vector<std::int64_t>& old_to_new)
   }
 }
 
-void WallForces::reorder(const std::vector<std::int64_t>& order) {
-  for (WallSlot& s : slots_) s.reorder(order);
+// Each slot on its own thread: alone, the pour benchmark's two meshes' slots
+// kept the other thread idle for 0.06 s of its 4.6 s.
+void WallForces::reorder(const std::vector<std::int64_t>& order, int threads) {
+  parallel_for(
+      threads, slots_.size(), [&](std::size_t k) { slots_[k].reorder(order); }, Schedule::Dynamic);
 }
 
 void WallForces::refresh_poses(double time) {
@@ -86,9 +89,18 @@ void WallForces::build_candidates(const Particles& p, double skin, int threads) 
     if (same < w) {
       candidate_reach_[w] = candidate_reach_[same];
     } else {
-      double reach = 0;
-      for (std::size_t i = 0; i < p.size(); ++i) reach = std::max(reach, norm(p.x[i] - ref) + p.radius[i] + skin);
-      candidate_reach_[w] = reach;
+      // A maximum, whatever the split: on the threads (alone it was 1 % of
+      // the pour benchmark on two).
+      const std::size_t n = p.size();
+      const std::size_t chunks = threads > 1 && n >= kThreadedScanFrom ? static_cast<std::size_t>(threads) : 1;
+      chunk_reach_.assign(chunks, 0.0);
+      parallel_for(threads, chunks, [&](std::size_t c) {
+        double reach = 0;
+        for (std::size_t i = n * c / chunks; i < n * (c + 1) / chunks; ++i)
+          reach = std::max(reach, norm(p.x[i] - ref) + p.radius[i] + skin);
+        chunk_reach_[c] = reach;
+      });
+      candidate_reach_[w] = *std::max_element(chunk_reach_.begin(), chunk_reach_.end());
     }
     const std::size_t base = offset_[w];
     if (wall.mesh) {
@@ -98,7 +110,7 @@ void WallForces::build_candidates(const Particles& p, double skin, int threads) 
     // Chunks of particles on the threads, their lists joined in chunk order:
     // the lists of one thread's loop.
     const std::size_t n = p.size(), primitives = wall.primitives.size();
-    const std::size_t chunks = threads > 1 && n > 4096 ? 4 * static_cast<std::size_t>(threads) : 1;
+    const std::size_t chunks = threads > 1 && n >= kThreadedScanFrom ? 4 * static_cast<std::size_t>(threads) : 1;
     chunk_lists_.resize(std::max(chunk_lists_.size(), chunks * primitives));
     parallel_for(
         threads, chunks,
@@ -293,7 +305,7 @@ bool WallForces::compute(Particles& p, const Bodies& b, const std::vector<Specie
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   const std::size_t parts = parts_.size();
   block_sums_.assign(parts * blocks, BlockSum{});
-  const int ranges = threads > 1 && n > 1000 ? threads : 1;
+  const int ranges = threads > 1 && n >= kThreadedSweepFrom ? threads : 1;
   const bool meshes_in_runs = !meshes_.empty() && ranges > 1;
   const bool kick_in_runs = after_run && (meshes_.empty() || meshes_in_runs);
   if (meshes_in_runs) {

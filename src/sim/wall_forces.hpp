@@ -38,7 +38,7 @@ class WallForces {
   // The candidate lists follow a compaction (when the neighbour list does,
   // NeighborList::compact, instead of a rebuild).
   void compact_candidates(const std::vector<std::int64_t>& old_to_new);
-  void reorder(const std::vector<std::int64_t>& order);
+  void reorder(const std::vector<std::int64_t>& order, int threads);
 
   // Every wall's pose from its motion at `time`.
   void refresh_poses(double time);
@@ -134,6 +134,7 @@ class WallForces {
   ChunkQueue chunks_;             // the ranges' runs, taken by whichever thread is free
   std::vector<Part> parts_;
   std::vector<std::vector<std::int32_t>> chunk_lists_;  // [chunk * primitives + primitive]: a list build's share
+  std::vector<double> chunk_reach_;                     // a list build's farthest reach, per chunk of particles
   std::vector<Part> meshes_;  // the active mesh walls (primitive 0; slot: the first of theirs)
   std::vector<std::vector<MeshWallRecord>> mesh_records_;  // [block at which a run starts]
   std::vector<double> range_mesh_seconds_;                 // [range]: its time in mesh runs
