@@ -94,16 +94,22 @@ void NeighborList::build(const Particles& p, int threads) {
 
   const std::size_t n = p.size();
   row_start_.assign(n + 1, 0);
-  col_.clear();
-  first_.clear();
-  tangential_.clear();
-  rolling_.clear();
-  touching_.clear();
   x_at_build_ = p.x;
   valid_ = true;
   ++builds_;
   grid_rows_ = 0;
-  if (n == 0) return;
+  if (n == 0) {
+    col_.clear();
+    first_.clear();
+    tangential_.clear();
+    rolling_.clear();
+    touching_.clear();
+    return;
+  }
+  // col_, first_, the histories and touching_ keep their sizes until they are
+  // sized to the new pairs below, and the rows then write every element:
+  // cleared here, resize() would fill all of them first, alone on one thread
+  // (about 2 MB at each of the pour benchmark's rebuilds).
 
   // Size levels: sorted distinct radii grouped greedily by level_ratio_.
   // When the largest radius is within the ratio of the smallest, that is one
@@ -130,11 +136,25 @@ void NeighborList::build(const Particles& p, int threads) {
     }
   }
   levels_ = static_cast<int>(level_max.size());
-  std::vector<int> level(n, 0);
-  if (levels_ > 1)
-    for (std::size_t i = 0; i < n; ++i)
+  // The per-particle loops below on the threads, in chunks of the store
+  // (each writes its own particles' entries; the counts and places that
+  // follow are serial, in particle order, so the grids do not depend on the
+  // split). Alone they kept the other thread idle at every rebuild of the pour
+  // benchmark.
+  const std::size_t particle_chunks = threads > 1 && n >= kThreadedScanFrom ? 4 * static_cast<std::size_t>(threads) : 1;
+  auto over_chunks = [&](auto&& body) {
+    parallel_for(threads, particle_chunks,
+                 [&](std::size_t c) { body(n * c / particle_chunks, n * (c + 1) / particle_chunks); });
+  };
+  std::vector<int>& level = level_of_;
+  level.resize(n);
+  over_chunks([&](std::size_t from, std::size_t to) {
+    for (std::size_t i = from; i < to; ++i)
       level[i] =
-          static_cast<int>(std::lower_bound(level_max.begin(), level_max.end(), p.radius[i]) - level_max.begin());
+          levels_ > 1
+              ? static_cast<int>(std::lower_bound(level_max.begin(), level_max.end(), p.radius[i]) - level_max.begin())
+              : 0;
+  });
 
   Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
   Vec3 hi = -lo;
@@ -163,12 +183,15 @@ void NeighborList::build(const Particles& p, int threads) {
     }
     g.start.assign(std::size_t(g.nx) * g.ny * g.nz + 1, 0);
   }
-  std::vector<std::size_t> cell_of(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const CellGrid& g = grids[level[i]];
-    cell_of[i] = g.index(g.cx(p.x[i].x), g.cy(p.x[i].y), g.cz(p.x[i].z));
-    ++grids[level[i]].start[cell_of[i] + 1];
-  }
+  std::vector<std::size_t>& cell_of = cell_of_;
+  cell_of.resize(n);
+  over_chunks([&](std::size_t from, std::size_t to) {
+    for (std::size_t i = from; i < to; ++i) {
+      const CellGrid& g = grids[level[i]];
+      cell_of[i] = g.index(g.cx(p.x[i].x), g.cy(p.x[i].y), g.cz(p.x[i].z));
+    }
+  });
+  for (std::size_t i = 0; i < n; ++i) ++grids[level[i]].start[cell_of[i] + 1];
   for (CellGrid& g : grids) {
     for (std::size_t c = 1; c < g.start.size(); ++c) g.start[c] += g.start[c - 1];
     g.items.assign(g.start.back(), 0);
@@ -182,16 +205,19 @@ void NeighborList::build(const Particles& p, int threads) {
   grid_rows_ = n;
   // Positions and radii copied in cell order, so that scanning a cell reads
   // contiguous memory.
-  struct Packed {
-    double x, y, z, r;
-  };
-  std::vector<std::vector<Packed>> packed(levels_);
+  using Packed = PackedSphere;
+  std::vector<std::vector<Packed>>& packed = packed_;
+  packed.resize(levels_);
   for (int l = 0; l < levels_; ++l) {
-    packed[l].resize(grids[l].items.size());
-    for (std::size_t k = 0; k < grids[l].items.size(); ++k) {
-      const std::size_t i = static_cast<std::size_t>(grids[l].items[k]);
-      packed[l][k] = {p.x[i].x, p.x[i].y, p.x[i].z, p.radius[i]};
-    }
+    const std::size_t m = grids[l].items.size();
+    packed[l].resize(m);
+    const std::size_t level_chunks = m >= kThreadedScanFrom ? particle_chunks : 1;
+    parallel_for(threads, level_chunks, [&](std::size_t c) {
+      for (std::size_t k = m * c / level_chunks; k < m * (c + 1) / level_chunks; ++k) {
+        const std::size_t i = static_cast<std::size_t>(grids[l].items[k]);
+        packed[l][k] = {p.x[i].x, p.x[i].y, p.x[i].z, p.radius[i]};
+      }
+    });
   }
 
   // Candidate pairs are found in slabs of cells (z layers of each level's
@@ -335,7 +361,7 @@ void NeighborList::build(const Particles& p, int threads) {
   }
   const std::size_t total = pairs.size();
   if (total > first_.capacity()) first_.reserve(total + total / 4);
-  // Sized without filling: the rows below write every element.
+  // Sized, filling only what they grow by: the rows below write every element.
   col_.resize(total);
   tangential_.resize(total);
   rolling_.resize(total);

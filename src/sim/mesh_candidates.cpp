@@ -72,22 +72,40 @@ void MeshCandidates::find(const Wall& wall, const Particles& p, double margin, i
         }
       },
       Schedule::Dynamic);
-  slot_.clear();
-  local_.clear();
-  reach_.clear();
-  for (std::size_t c = 0; c < particle_chunks; ++c)
-    for (const Entry& e : entries_[c]) {
-      slot_.push_back(e.slot);
-      local_.push_back(e.local);
-      reach_.push_back(e.reach);
-    }
-  const std::size_t m = slot_.size();
+  // The chunks' entries joined in chunk order, the grid's bounds, the cells
+  // and the packing on the threads as well: serial, they kept the other
+  // thread idle for 3 % of the pour benchmark on two. Each chunk writes its
+  // own entries; bounds are minima and maxima, exact in any order; the counts
+  // and places are serial, in entry order.
+  chunk_first_.assign(particle_chunks + 1, 0);
+  for (std::size_t c = 0; c < particle_chunks; ++c) chunk_first_[c + 1] = chunk_first_[c] + entries_[c].size();
+  const std::size_t m = chunk_first_[particle_chunks];
   if (m == 0) return;
+  slot_.resize(m);
+  local_.resize(m);
+  reach_.resize(m);
+  chunk_bounds_.resize(particle_chunks);
+  parallel_for(threads, particle_chunks, [&](std::size_t c) {
+    const std::vector<Entry>& in = entries_[c];
+    if (in.empty()) return;
+    Bounds bounds = bounds_of(p.x[static_cast<std::size_t>(in.front().slot)]);
+    for (std::size_t k = 0, e = chunk_first_[c]; k < in.size(); ++k, ++e) {
+      slot_[e] = in[k].slot;
+      local_[e] = in[k].local;
+      reach_[e] = in[k].reach;
+      extend(bounds, p.x[static_cast<std::size_t>(in[k].slot)]);
+    }
+    chunk_bounds_[c] = {bounds.lo, bounds.hi};
+  });
 
   // Their cells, in the world frame: two largest reaches wide, at most about
   // eight per particle.
   Bounds grid = bounds_of(p.x[static_cast<std::size_t>(slot_[0])]);
-  for (std::int32_t i : slot_) extend(grid, p.x[static_cast<std::size_t>(i)]);
+  for (std::size_t c = 0; c < particle_chunks; ++c)
+    if (!entries_[c].empty()) {
+      extend(grid, chunk_bounds_[c].first);
+      extend(grid, chunk_bounds_[c].second);
+    }
   double cell = 2 * largest;
   int nx, ny, nz;
   for (;;) {
@@ -103,28 +121,31 @@ void MeshCandidates::find(const Wall& wall, const Particles& p, double margin, i
   const std::size_t cells = std::size_t(nx) * ny * nz;
   cell_start_.assign(cells + 1, 0);
   cell_of_.resize(m);
-  for (std::size_t e = 0; e < m; ++e) {
-    const Vec3& x = p.x[static_cast<std::size_t>(slot_[e])];
-    cell_of_[e] = static_cast<std::int32_t>(
-        (std::size_t(index(x.z, grid.lo.z, nz)) * ny + index(x.y, grid.lo.y, ny)) * nx + index(x.x, grid.lo.x, nx));
-    ++cell_start_[static_cast<std::size_t>(cell_of_[e]) + 1];
-  }
+  const std::size_t entry_chunks = threads > 1 && m >= kThreadedScanFrom ? particle_chunks : 1;
+  parallel_for(threads, entry_chunks, [&](std::size_t c) {
+    for (std::size_t e = m * c / entry_chunks; e < m * (c + 1) / entry_chunks; ++e) {
+      const Vec3& x = p.x[static_cast<std::size_t>(slot_[e])];
+      cell_of_[e] = static_cast<std::int32_t>(
+          (std::size_t(index(x.z, grid.lo.z, nz)) * ny + index(x.y, grid.lo.y, ny)) * nx + index(x.x, grid.lo.x, nx));
+    }
+  });
+  for (std::size_t e = 0; e < m; ++e) ++cell_start_[static_cast<std::size_t>(cell_of_[e]) + 1];
   for (std::size_t c = 1; c <= cells; ++c) cell_start_[c] += cell_start_[c - 1];
   cell_items_.resize(m);
-  {
-    std::vector<std::int32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t e = 0; e < m; ++e)
-      cell_items_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of_[e])]++)] =
-          static_cast<std::int32_t>(e);
-  }
+  cell_fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t e = 0; e < m; ++e)
+    cell_items_[static_cast<std::size_t>(cell_fill_[static_cast<std::size_t>(cell_of_[e])]++)] =
+        static_cast<std::int32_t>(e);
   // Their mesh-frame centres and reaches in cell order: the triangles' scans
   // read them one after another (through cell_items_ they were a gather, the
   // list build's largest cost in the pour benchmark).
   in_cells_.resize(m);
-  for (std::size_t k = 0; k < m; ++k) {
-    const auto e = static_cast<std::size_t>(cell_items_[k]);
-    in_cells_[k] = {local_[e], reach_[e]};
-  }
+  parallel_for(threads, entry_chunks, [&](std::size_t c) {
+    for (std::size_t k = m * c / entry_chunks; k < m * (c + 1) / entry_chunks; ++k) {
+      const auto e = static_cast<std::size_t>(cell_items_[k]);
+      in_cells_[k] = {local_[e], reach_[e]};
+    }
+  });
 
   // Each triangle against the particles of the cells its world box, grown by
   // the largest reach, meets; in chunks of triangles taken in order.

@@ -14,6 +14,7 @@
 // Triangles are shared by the threads in chunks taken in order, so the lists
 // do not depend on the thread count.
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "state/particles.hpp"
@@ -48,7 +49,9 @@ class MeshCandidates {
   };
   std::vector<Sphere> in_cells_;  // local_ and reach_ in cell order (cell_items_)
   // Their cells (compressed rows over the cells, entries index the arrays above).
-  std::vector<std::int32_t> cell_start_, cell_items_, cell_of_;
+  std::vector<std::int32_t> cell_start_, cell_items_, cell_of_, cell_fill_;
+  std::vector<std::size_t> chunk_first_;             // each chunk's first entry
+  std::vector<std::pair<Vec3, Vec3>> chunk_bounds_;  // each chunk's box of positions
   std::vector<Vec3> world_vertex_;
   // Per chunk of triangles, the pairs it found: (particle entry, triangle).
   std::vector<std::vector<std::int64_t>> found_;
