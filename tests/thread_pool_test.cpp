@@ -8,6 +8,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <future>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -16,6 +19,22 @@
 
 namespace demix {
 namespace {
+
+// A lost wake-up hangs rather than fails: the body runs on a thread of its
+// own, and a test that has not finished in a minute ends the test program.
+template <class F>
+void within_a_minute(F&& body) {
+  std::promise<void> done;
+  std::future<void> finished = done.get_future();
+  std::thread([&] {
+    body();
+    done.set_value();
+  }).detach();
+  if (finished.wait_for(std::chrono::minutes(1)) != std::future_status::ready) {
+    std::fprintf(stderr, "a loop did not finish within a minute: a thread was not woken\n");
+    std::_Exit(1);
+  }
+}
 
 TEST(ThreadPool, EveryIndexRunsOnceInBothSchedules) {
   for (const Schedule schedule : {Schedule::Static, Schedule::Dynamic})
@@ -79,7 +98,7 @@ TEST(ThreadPool, AnExceptionReachesTheCallerAfterEveryCallReturned) {
   EXPECT_EQ(after.load(), 8);
 }
 
-TEST(ThreadPool, SleepingThreadsWakeForTheNextLoop) {
+void sleeping_threads_wake() {
   std::atomic<int> calls{0};
   for (int round = 0; round < 3; ++round) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));  // past the spin: the threads sleep
@@ -93,19 +112,54 @@ TEST(ThreadPool, SleepingThreadsWakeForTheNextLoop) {
   EXPECT_EQ(calls.load(), 6);
 }
 
+TEST(ThreadPool, SleepingThreadsWakeForTheNextLoop) {
+  within_a_minute([] { sleeping_threads_wake(); });
+}
+
 TEST(ThreadPool, ManyShortLoopsInARow) {
-  // The counter's wrap and the handover between loops of different thread
-  // counts: a thread left out of one loop must not read the next one's job
-  // as its own.
-  std::atomic<long> sum{0};
-  long expected = 0;
-  for (int loop = 0; loop < 5000; ++loop) {
-    const int threads = 2 + loop % 3;
-    const std::size_t n = 1 + static_cast<std::size_t>(loop % 5);
-    parallel_for(threads, n, [&](std::size_t i) { sum.fetch_add(static_cast<long>(i) + 1); });
-    expected += static_cast<long>(n * (n + 1) / 2);
-  }
-  EXPECT_EQ(sum.load(), expected);
+  // The handover between loops of different thread counts: a thread left
+  // out of one loop must not take the next one's job for its own.
+  within_a_minute([] {
+    std::atomic<long> sum{0};
+    long expected = 0;
+    for (int loop = 0; loop < 5000; ++loop) {
+      const int threads = 2 + loop % 3;
+      const std::size_t n = 1 + static_cast<std::size_t>(loop % 5);
+      parallel_for(threads, n, [&](std::size_t i) { sum.fetch_add(static_cast<long>(i) + 1); });
+      expected += static_cast<long>(n * (n + 1) / 2);
+    }
+    EXPECT_EQ(sum.load(), expected);
+  });
+}
+
+TEST(ThreadPool, AThreadLeftOutOfManyLoopsStillTakesItsPart) {
+  // Each thread's own counter is bumped only for the loops it is in, so one
+  // left out of any number of loops cannot mistake a later value for the one
+  // it last saw (a single counter shared by all, of finite width, could come
+  // round to it).
+  within_a_minute([] {
+    std::vector<std::thread::id> who(3);
+    parallel_for(3, 3, [&](std::size_t t) { who[t] = std::this_thread::get_id(); });
+    for (int loop = 0; loop < 100000; ++loop) parallel_for(2, 2, [](std::size_t) {});
+    std::vector<std::thread::id> again(3);
+    parallel_for(3, 3, [&](std::size_t t) { again[t] = std::this_thread::get_id(); });
+    EXPECT_EQ(again, who);
+  });
+}
+
+TEST(ThreadPool, ACallerThatWaitsLongIsWoken) {
+  // The other thread's call outlasts the caller's spin: the caller sleeps and
+  // the last count-down wakes it.
+  within_a_minute([] {
+    for (int round = 0; round < 5; ++round) {
+      std::atomic<int> calls{0};
+      parallel_for(2, 2, [&](std::size_t t) {
+        if (t == 1) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        calls.fetch_add(1);
+      });
+      EXPECT_EQ(calls.load(), 2);
+    }
+  });
 }
 
 TEST(ThreadPool, TwoCallersAtOnceBothFinish) {
@@ -123,6 +177,9 @@ TEST(ThreadPool, TwoCallersAtOnceBothFinish) {
 }
 
 TEST(ThreadPool, AForkedChildStartsItsOwnThreads) {
+#if defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "ThreadSanitizer does not support threads started after a fork of a threaded process";
+#endif
   parallel_for(2, 2, [](std::size_t) {});  // the parent's threads exist
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);

@@ -1,6 +1,7 @@
 #pragma once
 // The threads behind parallel_for (parallel.hpp): started once, kept for the
-// process, and woken for each loop by a counter they watch.
+// process, and woken for each loop by a counter each one watches (its own,
+// bumped only for the loops it is in).
 //
 // Why not an OpenMP region per loop: a time step holds three threaded loops
 // (drift, pairs, walls) and a rebuild a dozen more, each of a few tens of
@@ -10,17 +11,19 @@
 // watched by a spinning thread: 39,589 regions in the vibrated-cylinder
 // benchmark's 12,500 steps, so about 0.1 s of its 3.3 s on two threads.
 //
-// A waiting thread spins for a while (kSpinSeconds, longer than the serial
-// parts of a step) and then sleeps on the counter (std::atomic::wait, a futex
-// on Linux), so that an idle run, or a test process beside others, does not
-// hold a core.
+// A waiting thread, and the caller waiting for the others' last calls, spin
+// for a while (kSpinSeconds, longer than the serial parts of a step) and then
+// sleep (std::atomic::wait, a futex on Linux), so that an idle run, or a test
+// process beside others, does not hold a core; with more threads than the
+// cores the process may use (its affinity mask), they sleep at once.
 #include <cstddef>
 
 namespace demix::pool {
 
 using Body = void (*)(void* context, std::size_t index);
 
-// Calls body(context, i) for i in 0 .. n-1 on `threads` threads, the caller
+// Calls body(context, i) for i in 0 .. n-1 on `threads` threads (at most 256;
+// fewer if no more can be started), the caller
 // one of them, and returns when every call has returned. Static: thread t
 // takes indices t * n / threads .. (t + 1) * n / threads - 1, the same thread
 // for the same t every time (RangeBalance measures each thread's speed by its
