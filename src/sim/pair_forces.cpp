@@ -199,11 +199,27 @@ void PairForces::compute(Particles& p, const MaterialTable& materials, NeighborL
     max_ratio[t] = batch.max_overlap_ratio();
     if (ranges > 1) balance_.record_since(static_cast<int>(t), start);
   });
-  for (int t = ranges - 1; t-- > 0;)
-    for (const Parked& q : parked_[t]) {
-      p.force[q.j] -= q.force;
-      p.torque[q.j] += q.torque;
-    }
+  // The parked reactions, highest range first. Every target lies above the
+  // first range; on the threads each takes a stretch of the targets and goes
+  // through all the lists in that order, applying those in its stretch, so
+  // every particle receives them in the one-thread order. Alone, on the
+  // silo benchmark's 12,000 spheres, they kept the other thread idle for
+  // 8 us a step.
+  std::size_t parked = 0;
+  for (int t = 0; t + 1 < ranges; ++t) parked += parked_[t].size();
+  const std::size_t stretches = parked >= kThreadedScanFrom ? static_cast<std::size_t>(threads) : 1;
+  const std::size_t first_target = bound[1];
+  parallel_for(threads, stretches, [&](std::size_t s) {
+    const std::size_t span = n - first_target;
+    const std::size_t lo = first_target + span * s / stretches, hi = first_target + span * (s + 1) / stretches;
+    for (int t = ranges - 1; t-- > 0;)
+      for (const Parked& q : parked_[t]) {
+        const auto j = static_cast<std::size_t>(q.j);
+        if (j < lo || j >= hi) continue;
+        p.force[j] -= q.force;
+        p.torque[j] += q.torque;
+      }
+  });
   std::size_t all = 0;
   for (int t = 0; t < ranges; ++t) {
     all += contacts[t];
