@@ -133,10 +133,9 @@ TEST(ThreadPool, ManyShortLoopsInARow) {
 }
 
 TEST(ThreadPool, AThreadLeftOutOfManyLoopsStillTakesItsPart) {
-  // Each thread's own counter is bumped only for the loops it is in, so one
-  // left out of any number of loops cannot mistake a later value for the one
-  // it last saw (a single counter shared by all, of finite width, could come
-  // round to it).
+  // A thread left out of many loops in a row (each thread's own counter is
+  // bumped only for the loops it is in) comes back as the same thread and is
+  // woken; a hang fails through the watchdog.
   within_a_minute([] {
     std::vector<std::thread::id> who(3);
     parallel_for(3, 3, [&](std::size_t t) { who[t] = std::this_thread::get_id(); });

@@ -27,6 +27,13 @@ enum class Schedule { Static, Dynamic };
 inline constexpr std::size_t kThreadedScanFrom = 1024;
 inline constexpr std::size_t kThreadedSweepFrom = 256;
 
+// How many chunks a loop over n items is cut into: per_thread for each thread
+// from `from` items on (a few per thread, for a dynamic loop to even out),
+// else one.
+inline std::size_t chunk_count(int threads, std::size_t n, std::size_t from, std::size_t per_thread = 1) {
+  return threads > 1 && n >= from ? per_thread * static_cast<std::size_t>(threads) : 1;
+}
+
 template <class F>
 void parallel_for(int threads, std::size_t n, F&& body, Schedule schedule = Schedule::Static) {
   if (threads <= 1 || n < 2) {
@@ -36,6 +43,14 @@ void parallel_for(int threads, std::size_t n, F&& body, Schedule schedule = Sche
   using Callable = std::remove_reference_t<F>;
   auto call = [](void* context, std::size_t i) { (*static_cast<Callable*>(context))(i); };
   pool::run(threads, n, call, const_cast<void*>(static_cast<const void*>(&body)), schedule == Schedule::Dynamic);
+}
+
+// body(c, begin, end) for each chunk c of 0 .. n-1 cut into `chunks`: chunk c
+// holds items n c / chunks .. n (c + 1) / chunks - 1.
+template <class F>
+void for_chunks(int threads, std::size_t n, std::size_t chunks, F&& body, Schedule schedule = Schedule::Static) {
+  parallel_for(
+      threads, chunks, [&](std::size_t c) { body(c, n * c / chunks, n * (c + 1) / chunks); }, schedule);
 }
 
 }  // namespace demix

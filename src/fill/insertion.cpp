@@ -171,19 +171,18 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
   // The particles near the region, in blocks of the store on the threads
   // (a pour tests every particle at every batch: alone, the scan left the
   // second thread idle for 3 % of the pour benchmark), joined in order.
-  const std::size_t blocks = sim.threads() > 1 && p.size() >= kThreadedScanFrom ? static_cast<std::size_t>(sim.threads()) : 1;
+  const std::size_t blocks = chunk_count(sim.threads(), p.size(), kThreadedScanFrom);
   std::vector<std::vector<std::size_t>> near_in(blocks);
   std::vector<double> rmax_in(blocks, rmax);
-  parallel_for(sim.threads(), blocks, [&](std::size_t b) {
-    const std::size_t begin = p.size() * b / blocks, end = p.size() * (b + 1) / blocks;
+  for_chunks(sim.threads(), p.size(), blocks, [&](std::size_t b, std::size_t begin, std::size_t end) {
     const Vec3* x = p.x.data();
     const double* radius = p.radius.data();
     std::vector<std::size_t>& found = near_in[b];
     for (std::size_t i = begin; i < end; ++i) {
       const double pad = reach + radius[i];
       // & rather than &&: no branch per coordinate (most particles are far)
-      const bool in = (x[i].x > lo.x - pad) & (x[i].x < hi.x + pad) & (x[i].y > lo.y - pad) &
-                      (x[i].y < hi.y + pad) & (x[i].z > lo.z - pad) & (x[i].z < hi.z + pad);
+      const bool in = (x[i].x > lo.x - pad) & (x[i].x < hi.x + pad) & (x[i].y > lo.y - pad) & (x[i].y < hi.y + pad) &
+                      (x[i].z > lo.z - pad) & (x[i].z < hi.z + pad);
       if (in) found.push_back(i);
     }
     for (std::size_t i : found) rmax_in[b] = std::max(rmax_in[b], radius[i]);

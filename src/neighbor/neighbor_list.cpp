@@ -141,14 +141,10 @@ void NeighborList::build(const Particles& p, int threads) {
   // follow are serial, in particle order, so the grids do not depend on the
   // split). Alone they kept the other thread idle at every rebuild of the pour
   // benchmark.
-  const std::size_t particle_chunks = threads > 1 && n >= kThreadedScanFrom ? 4 * static_cast<std::size_t>(threads) : 1;
-  auto over_chunks = [&](auto&& body) {
-    parallel_for(threads, particle_chunks,
-                 [&](std::size_t c) { body(n * c / particle_chunks, n * (c + 1) / particle_chunks); });
-  };
+  const std::size_t particle_chunks = chunk_count(threads, n, kThreadedScanFrom, 4);
   std::vector<int>& level = level_of_;
   level.resize(n);
-  over_chunks([&](std::size_t from, std::size_t to) {
+  for_chunks(threads, n, particle_chunks, [&](std::size_t, std::size_t from, std::size_t to) {
     for (std::size_t i = from; i < to; ++i)
       level[i] =
           levels_ > 1
@@ -185,7 +181,7 @@ void NeighborList::build(const Particles& p, int threads) {
   }
   std::vector<std::size_t>& cell_of = cell_of_;
   cell_of.resize(n);
-  over_chunks([&](std::size_t from, std::size_t to) {
+  for_chunks(threads, n, particle_chunks, [&](std::size_t, std::size_t from, std::size_t to) {
     for (std::size_t i = from; i < to; ++i) {
       const CellGrid& g = grids[level[i]];
       cell_of[i] = g.index(g.cx(p.x[i].x), g.cy(p.x[i].y), g.cz(p.x[i].z));
@@ -205,19 +201,18 @@ void NeighborList::build(const Particles& p, int threads) {
   grid_rows_ = n;
   // Positions and radii copied in cell order, so that scanning a cell reads
   // contiguous memory.
-  using Packed = PackedSphere;
   std::vector<std::vector<Packed>>& packed = packed_;
   packed.resize(levels_);
   for (int l = 0; l < levels_; ++l) {
     const std::size_t m = grids[l].items.size();
     packed[l].resize(m);
-    const std::size_t level_chunks = m >= kThreadedScanFrom ? particle_chunks : 1;
-    parallel_for(threads, level_chunks, [&](std::size_t c) {
-      for (std::size_t k = m * c / level_chunks; k < m * (c + 1) / level_chunks; ++k) {
-        const std::size_t i = static_cast<std::size_t>(grids[l].items[k]);
-        packed[l][k] = {p.x[i].x, p.x[i].y, p.x[i].z, p.radius[i]};
-      }
-    });
+    for_chunks(threads, m, chunk_count(threads, m, kThreadedScanFrom, 4),
+               [&](std::size_t, std::size_t from, std::size_t to) {
+                 for (std::size_t k = from; k < to; ++k) {
+                   const std::size_t i = static_cast<std::size_t>(grids[l].items[k]);
+                   packed[l][k] = {p.x[i].x, p.x[i].y, p.x[i].z, p.radius[i]};
+                 }
+               });
   }
 
   // Candidate pairs are found in slabs of cells (z layers of each level's

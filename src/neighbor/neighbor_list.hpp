@@ -150,12 +150,12 @@ class NeighborList {
   std::vector<std::uint64_t> shape_pairs_;
   // A build's particles by level and cell, and their positions and radii in
   // cell order (kept: fresh, they cost page faults at every build).
-  struct PackedSphere {
+  struct Packed {
     double x, y, z, r;
   };
   std::vector<int> level_of_;
   std::vector<std::size_t> cell_of_;
-  std::vector<std::vector<PackedSphere>> packed_;
+  std::vector<std::vector<Packed>> packed_;
   // The last build's grids, kept for append: they index particles
   // 0 .. grid_rows_ - 1 at their places at the build. A compaction
   // renumbers the particles, and a checkpoint does not hold them: then

@@ -78,10 +78,10 @@ bool NeighborList::append(const Particles& p, std::size_t first_new, int threads
     const std::size_t blocks = threads > 1 && (n - first_new) * n > 20000 ? static_cast<std::size_t>(threads) : 1;
     std::vector<std::vector<std::uint64_t>>& found = found_;
     if (found.size() < blocks) found.resize(blocks);
-    parallel_for(threads, blocks, [&](std::size_t b) {
+    for_chunks(threads, n, blocks, [&](std::size_t b, std::size_t from, std::size_t to) {
       std::vector<std::uint64_t>& out = found[b];
       out.clear();
-      for (std::size_t i = n * b / blocks; i < n * (b + 1) / blocks; ++i)
+      for (std::size_t i = from; i < to; ++i)
         for (std::size_t j = std::max(first_new, i + 1); j < n; ++j) {
           const double cut = p.radius[i] + p.radius[j] + skin_;
           if (norm2(x_at_build_[i] - x_at_build_[j]) < cut * cut)

@@ -57,14 +57,14 @@ void MeshCandidates::find(const Wall& wall, const Particles& p, double margin, i
   for (int k = 1; k < 8; ++k) extend(box, wall.to_world({k & 1 ? b.x : a.x, k & 2 ? b.y : a.y, k & 4 ? b.z : a.z}));
   box.grow(largest + eps);
   // In chunks of particles on the threads, joined in order.
-  const std::size_t particle_chunks = threads > 1 && n > 4096 ? 4 * static_cast<std::size_t>(threads) : 1;
+  const std::size_t particle_chunks = chunk_count(threads, n, kThreadedScanFrom, 4);
   if (entries_.size() < particle_chunks) entries_.resize(particle_chunks);
-  parallel_for(
-      threads, particle_chunks,
-      [&](std::size_t c) {
+  for_chunks(
+      threads, n, particle_chunks,
+      [&](std::size_t c, std::size_t from, std::size_t to) {
         std::vector<Entry>& out = entries_[c];
         out.clear();
-        for (std::size_t i = n * c / particle_chunks; i < n * (c + 1) / particle_chunks; ++i) {
+        for (std::size_t i = from; i < to; ++i) {
           if (p.shaped[i] || !box.contains(p.x[i])) continue;  // superquadrics: the shape path's
           const Vec3 xl = wall.to_local(p.x[i]);
           const double r = p.radius[i] + margin;
@@ -121,9 +121,9 @@ void MeshCandidates::find(const Wall& wall, const Particles& p, double margin, i
   const std::size_t cells = std::size_t(nx) * ny * nz;
   cell_start_.assign(cells + 1, 0);
   cell_of_.resize(m);
-  const std::size_t entry_chunks = threads > 1 && m >= kThreadedScanFrom ? particle_chunks : 1;
-  parallel_for(threads, entry_chunks, [&](std::size_t c) {
-    for (std::size_t e = m * c / entry_chunks; e < m * (c + 1) / entry_chunks; ++e) {
+  const std::size_t entry_chunks = chunk_count(threads, m, kThreadedScanFrom, 4);
+  for_chunks(threads, m, entry_chunks, [&](std::size_t, std::size_t from, std::size_t to) {
+    for (std::size_t e = from; e < to; ++e) {
       const Vec3& x = p.x[static_cast<std::size_t>(slot_[e])];
       cell_of_[e] = static_cast<std::int32_t>(
           (std::size_t(index(x.z, grid.lo.z, nz)) * ny + index(x.y, grid.lo.y, ny)) * nx + index(x.x, grid.lo.x, nx));
@@ -140,8 +140,8 @@ void MeshCandidates::find(const Wall& wall, const Particles& p, double margin, i
   // read them one after another (through cell_items_ they were a gather, the
   // list build's largest cost in the pour benchmark).
   in_cells_.resize(m);
-  parallel_for(threads, entry_chunks, [&](std::size_t c) {
-    for (std::size_t k = m * c / entry_chunks; k < m * (c + 1) / entry_chunks; ++k) {
+  for_chunks(threads, m, entry_chunks, [&](std::size_t, std::size_t from, std::size_t to) {
+    for (std::size_t k = from; k < to; ++k) {
       const auto e = static_cast<std::size_t>(cell_items_[k]);
       in_cells_[k] = {local_[e], reach_[e]};
     }

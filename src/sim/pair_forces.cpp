@@ -207,19 +207,18 @@ void PairForces::compute(Particles& p, const MaterialTable& materials, NeighborL
   // 8 us a step.
   std::size_t parked = 0;
   for (int t = 0; t + 1 < ranges; ++t) parked += parked_[t].size();
-  const std::size_t stretches = parked >= kThreadedScanFrom ? static_cast<std::size_t>(threads) : 1;
   const std::size_t first_target = bound[1];
-  parallel_for(threads, stretches, [&](std::size_t s) {
-    const std::size_t span = n - first_target;
-    const std::size_t lo = first_target + span * s / stretches, hi = first_target + span * (s + 1) / stretches;
-    for (int t = ranges - 1; t-- > 0;)
-      for (const Parked& q : parked_[t]) {
-        const auto j = static_cast<std::size_t>(q.j);
-        if (j < lo || j >= hi) continue;
-        p.force[j] -= q.force;
-        p.torque[j] += q.torque;
-      }
-  });
+  for_chunks(threads, n - first_target, chunk_count(threads, parked, kThreadedScanFrom),
+             [&](std::size_t, std::size_t from, std::size_t to) {
+               const std::size_t lo = first_target + from, hi = first_target + to;
+               for (int t = ranges - 1; t-- > 0;)
+                 for (const Parked& q : parked_[t]) {
+                   const auto j = static_cast<std::size_t>(q.j);
+                   if (j < lo || j >= hi) continue;
+                   p.force[j] -= q.force;
+                   p.torque[j] += q.torque;
+                 }
+             });
   std::size_t all = 0;
   for (int t = 0; t < ranges; ++t) {
     all += contacts[t];

@@ -22,18 +22,18 @@ void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<
   const std::size_t n = p.size();
   r_eq.resize(n);
   placed.resize(n);
-  const std::size_t chunks = n >= kThreadedScanFrom ? static_cast<std::size_t>(std::max(threads, 1)) : 1;
-  parallel_for(static_cast<int>(chunks), chunks, [&](std::size_t t) {
-    for (std::size_t i = n * t / chunks; i < n * (t + 1) / chunks; ++i) {
-      if (!p.shaped[i]) {
-        r_eq[i] = p.radius[i];
-        continue;
-      }
-      const auto k = static_cast<std::size_t>(p.body[i]);
-      r_eq[i] = std::cbrt(3 * b.volume[k] / (4 * std::numbers::pi));
-      placed[i] = place(b.superquadric[k], b.x[k], b.q[k]);
-    }
-  });
+  for_chunks(threads, n, chunk_count(threads, n, kThreadedScanFrom),
+             [&](std::size_t, std::size_t from, std::size_t to) {
+               for (std::size_t i = from; i < to; ++i) {
+                 if (!p.shaped[i]) {
+                   r_eq[i] = p.radius[i];
+                   continue;
+                 }
+                 const auto k = static_cast<std::size_t>(p.body[i]);
+                 r_eq[i] = std::cbrt(3 * b.volume[k] / (4 * std::numbers::pi));
+                 placed[i] = place(b.superquadric[k], b.x[k], b.q[k]);
+               }
+             });
 }
 
 }  // namespace

@@ -92,12 +92,11 @@ void WallForces::build_candidates(const Particles& p, double skin, int threads) 
       // A maximum, whatever the split: on the threads (alone it was 1 % of
       // the pour benchmark on two).
       const std::size_t n = p.size();
-      const std::size_t chunks = threads > 1 && n >= kThreadedScanFrom ? static_cast<std::size_t>(threads) : 1;
+      const std::size_t chunks = chunk_count(threads, n, kThreadedScanFrom);
       chunk_reach_.assign(chunks, 0.0);
-      parallel_for(threads, chunks, [&](std::size_t c) {
+      for_chunks(threads, n, chunks, [&](std::size_t c, std::size_t from, std::size_t to) {
         double reach = 0;
-        for (std::size_t i = n * c / chunks; i < n * (c + 1) / chunks; ++i)
-          reach = std::max(reach, norm(p.x[i] - ref) + p.radius[i] + skin);
+        for (std::size_t i = from; i < to; ++i) reach = std::max(reach, norm(p.x[i] - ref) + p.radius[i] + skin);
         chunk_reach_[c] = reach;
       });
       candidate_reach_[w] = *std::max_element(chunk_reach_.begin(), chunk_reach_.end());
@@ -110,16 +109,16 @@ void WallForces::build_candidates(const Particles& p, double skin, int threads) 
     // Chunks of particles on the threads, their lists joined in chunk order:
     // the lists of one thread's loop.
     const std::size_t n = p.size(), primitives = wall.primitives.size();
-    const std::size_t chunks = threads > 1 && n >= kThreadedScanFrom ? 4 * static_cast<std::size_t>(threads) : 1;
+    const std::size_t chunks = chunk_count(threads, n, kThreadedScanFrom, 4);
     chunk_lists_.resize(std::max(chunk_lists_.size(), chunks * primitives));
-    parallel_for(
-        threads, chunks,
-        [&](std::size_t c) {
+    for_chunks(
+        threads, n, chunks,
+        [&](std::size_t c, std::size_t from, std::size_t to) {
           for (std::size_t k = 0; k < primitives; ++k) {
             auto& list = chunk_lists_[c * primitives + k];
             list.clear();
             const std::size_t slot = base + k;
-            for (std::size_t i = n * c / chunks; i < n * (c + 1) / chunks; ++i) {
+            for (std::size_t i = from; i < to; ++i) {
               if (p.shaped[i]) continue;  // a superquadric: the shape path's (shape_wall_forces.hpp)
               if (touch(wall.primitives[k], wall.to_local(p.x[i]), p.radius[i] + skin)) {
                 list.push_back(static_cast<std::int32_t>(i));
