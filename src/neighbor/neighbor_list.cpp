@@ -152,12 +152,27 @@ void NeighborList::build(const Particles& p, int threads) {
               : 0;
   });
 
-  Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
-  Vec3 hi = -lo;
-  for (const Vec3& x : p.x)
+  // The particles' box, per chunk and then over chunks (minima and maxima:
+  // the same box whatever the split).
+  const Vec3 far{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+                 std::numeric_limits<double>::max()};
+  chunk_lo_.assign(particle_chunks, far);
+  chunk_hi_.assign(particle_chunks, -far);
+  for_chunks(threads, n, particle_chunks, [&](std::size_t c, std::size_t from, std::size_t to) {
+    Vec3 clo = far, chi = -far;
+    for (std::size_t i = from; i < to; ++i)
+      for (int d = 0; d < 3; ++d) {
+        clo[d] = std::min(clo[d], p.x[i][d]);
+        chi[d] = std::max(chi[d], p.x[i][d]);
+      }
+    chunk_lo_[c] = clo;
+    chunk_hi_[c] = chi;
+  });
+  Vec3 lo = far, hi = -far;
+  for (std::size_t c = 0; c < particle_chunks; ++c)
     for (int d = 0; d < 3; ++d) {
-      lo[d] = std::min(lo[d], x[d]);
-      hi[d] = std::max(hi[d], x[d]);
+      lo[d] = std::min(lo[d], chunk_lo_[c][d]);
+      hi[d] = std::max(hi[d], chunk_hi_[c][d]);
     }
 
   std::vector<CellGrid>& grids = grids_;  // kept for append
@@ -372,7 +387,7 @@ void NeighborList::build(const Particles& p, int threads) {
   const std::size_t old_rows = from_pending || old_row_start_.empty() ? 0 : std::min(n, old_row_start_.size() - 1);
   // The rows in chunks on the threads (each row's pairs and histories are its
   // own): on one thread this loop left the other idle at every rebuild.
-  const std::size_t chunks = threads > 1 && total > 20000 ? 4 * static_cast<std::size_t>(threads) : 1;
+  const std::size_t chunks = chunk_count(threads, total, kThreadedScanFrom, 4);
   // Chunks of about equal numbers of pairs (in a pour the last rows, of
   // spheres falling apart, have few, and equal numbers of rows left one
   // thread with most of the work).

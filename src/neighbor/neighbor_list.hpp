@@ -155,6 +155,7 @@ class NeighborList {
   };
   std::vector<int> level_of_;
   std::vector<std::size_t> cell_of_;
+  std::vector<Vec3> chunk_lo_, chunk_hi_;  // the particles' box per chunk of a build
   std::vector<std::vector<Packed>> packed_;
   // The last build's grids, kept for append: they index particles
   // 0 .. grid_rows_ - 1 at their places at the build. A compaction

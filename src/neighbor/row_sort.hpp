@@ -13,10 +13,10 @@ inline std::uint64_t pair_key(std::uint32_t i, std::uint32_t j) { return (std::u
 // row, O(pairs), then each short row by column with insertion sort. A full
 // std::sort of all keys cost more than the rest of a rebuild together.
 // The lists are cut into runs of about equal numbers of keys, one per
-// thread (one run on one thread, or below 20,000 keys); each run's rows are
+// thread (one run on one thread, or below kThreadedScanFrom keys); each run's rows are
 // counted in its own histogram, the runs' places follow one another within
-// each row, each run's keys are written there, and the rows are sorted in
-// blocks. Each key is read twice in all,
+// each row (a prefix sum in blocks of rows), each run's keys are written
+// there, and the rows are sorted in blocks of about equal numbers of keys. Each key is read twice in all,
 // where a split by rows had every thread read every list (on the pour
 // benchmark that sort took as long on two threads as on one). The rows
 // come out sorted, so any split gives the same result.

@@ -140,19 +140,20 @@ void Simulation::particles_changed() {
 // (NeighborList::compact): in a discharging silo one leaves every few steps,
 // and a rebuild each time was the silo benchmark's (bench/silo) cost. The
 // walls' history slots and the neighbour list are compacted side by side
-// (they share nothing): one after the other, on one thread, they were 2 % of
-// the silo's run on two, the other thread idle.
+// (they share nothing), each slot a task of its own: one after the other, on
+// one thread, they were 2 % of the silo's run on two, the other thread idle,
+// and with the slots as one task that task (16 slots, 14 MB) was the longer.
 void Simulation::particles_compacted(const std::vector<std::int64_t>& map) {
   integrator_.particles_changed();
   body_integrator_.particles_changed();
   bool list_compacted = false;
   parallel_for(
-      threads_, 2,
+      threads_, 1 + walls_.slot_count(),
       [&](std::size_t task) {
         if (task == 0)
           list_compacted = nlist_.compact(map, particles_);
         else
-          walls_.compact(map);
+          walls_.compact_slot(task - 1, map);
       },
       Schedule::Dynamic);
   if (list_compacted)

@@ -35,6 +35,11 @@ class WallForces {
   // Particles' lifecycle: the histories follow them.
   void add_particle();
   void compact(const std::vector<std::int64_t>& old_to_new);
+  // One slot's share of compact(), for callers that spread the slots over
+  // threads (Simulation::particles_compacted).
+  void compact_slot(std::size_t slot, const std::vector<std::int64_t>& old_to_new) {
+    slots_[slot].compact(old_to_new);
+  }
   // The candidate lists follow a compaction (when the neighbour list does,
   // NeighborList::compact, instead of a rebuild).
   void compact_candidates(const std::vector<std::int64_t>& old_to_new);
