@@ -71,6 +71,12 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 
+# What a second core adds on this machine now (bench/compare.py prints it
+# beside each 2-thread speed-up).
+add_executable(demix_core_check bench/core_check.cpp)
+target_link_libraries(demix_core_check PRIVATE Threads::Threads)
+set_target_properties(demix_core_check PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
 # Inner-kernel benchmarks (Google Benchmark, Debian's libbenchmark-dev).
 find_package(benchmark QUIET)
 if(benchmark_FOUND)

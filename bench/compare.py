@@ -177,6 +177,8 @@ def dense_report(runs, rounds, settle, steps):
     two = next((r for n, r in results if n == "demix (2 threads)"), None)
     if one and two:
         print(f"\ndemix, 2 threads against 1, dense stage: {two['dense'] / one['dense']:.2f}x")
+    if second_core_line(runs):
+        print(second_core_line(runs))
     if rounds > 1:
         print("\nlowest and highest rate of the rounds, particle-steps/s:")
         for name, r in results:
@@ -375,6 +377,8 @@ def device_report(dev, runs, steps, rounds):
     one, two = med.get("demix (1 thread)"), med.get("demix (2 threads)")
     if one and two:
         print(f"demix, 2 threads against 1: {two / one:.2f}x")
+    if second_core_line(runs):
+        print(second_core_line(runs))
     ana = med.get("demix analytic (1 thread)")
     if one and ana:
         print(f"meshed container against the analytic cylinder and floor, demix 1 thread: the meshed run takes "
@@ -397,6 +401,24 @@ def device_report(dev, runs, steps, rounds):
         f = r["final"]
         print(f"  {name:<26} {cells}   mean z {1000 * zbar:6.2f}   final: mass {1000 * f['mass']:7.1f} g, "
               f"mean x {1000 * f['x']:6.2f}, mean z {1000 * f['z']:6.2f}, top {1000 * f['top']:6.2f} mm")
+
+
+def second_core(demix):
+    """What a second core adds right now (bench/core_check.cpp): about 2.0 on
+    two whole cores, 1.1 to 1.3 when the host shares one core between them."""
+    check = os.path.join(os.path.dirname(demix), "bench", "demix_core_check")
+    if not os.path.exists(check):
+        return float("nan")
+    return float(subprocess.run([check], check=True, capture_output=True, text=True).stdout)
+
+
+def second_core_line(runs):
+    """The core check before and after each multi-thread run, or None."""
+    checks = [x["core"] for r in runs.values() for x in r if "core" in x]
+    if not checks:
+        return None
+    return ("second core (bench/core_check.cpp, 2.0 = a whole core) before and after each 2-thread run: " +
+            ", ".join(f"{b:.2f} / {e:.2f}" for b, e in checks))
 
 
 # --------------------------------------------------------------------- main
@@ -432,7 +454,11 @@ def main():
         for case, _, _, codes in plan:
             for name, run in codes:
                 print(f"round {k + 1}/{a.rounds}: {case}: running {name} ...", flush=True)
+                several = "threads)" in name
+                before = second_core(a.demix) if several else None
                 runs[case][name].append(run())
+                if several:
+                    runs[case][name][-1]["core"] = (before, second_core(a.demix))
     minutes = (time.time() - started) / 60
     print(f"\none sitting on this machine: {len(plan)} case{'s' if len(plan) > 1 else ''}, {a.rounds} "
           f"round{'s' if a.rounds > 1 else ''}, {minutes:.0f} min")
