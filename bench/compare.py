@@ -404,12 +404,14 @@ def device_report(dev, runs, steps, rounds):
 
 
 def second_core(demix):
-    """What a second core adds right now (bench/core_check.cpp): about 2.0 on
-    two whole cores, 1.1 to 1.3 when the host shares one core between them."""
+    """What a second core adds right now (bench/core_check.cpp): (arithmetic
+    on two threads against one, about 2.0 on two whole cores; the time to read
+    data the other core wrote over data this core wrote)."""
     check = os.path.join(os.path.dirname(demix), "bench", "demix_core_check")
     if not os.path.exists(check):
-        return float("nan")
-    return float(subprocess.run([check], check=True, capture_output=True, text=True).stdout)
+        return (float("nan"), float("nan"))
+    out = subprocess.run([check], check=True, capture_output=True, text=True).stdout.split()
+    return (float(out[0]), float(out[1]))
 
 
 def second_core_line(runs):
@@ -417,8 +419,10 @@ def second_core_line(runs):
     checks = [x["core"] for r in runs.values() for x in r if "core" in x]
     if not checks:
         return None
-    return ("second core (bench/core_check.cpp, 2.0 = a whole core) before and after each 2-thread run: " +
-            ", ".join(f"{b:.2f} / {e:.2f}" for b, e in checks))
+    return ("second core (bench/core_check.cpp) before / after each 2-thread run: arithmetic " +
+            ", ".join(f"{b[0]:.2f} / {e[0]:.2f}" for b, e in checks) +
+            " (2.0: a whole core); reading what the other core wrote takes " +
+            ", ".join(f"{b[1]:.2f} / {e[1]:.2f}" for b, e in checks) + " times as long as one's own")
 
 
 # --------------------------------------------------------------------- main
