@@ -177,8 +177,9 @@ def dense_report(runs, rounds, settle, steps):
     two = next((r for n, r in results if n == "demix (2 threads)"), None)
     if one and two:
         print(f"\ndemix, 2 threads against 1, dense stage: {two['dense'] / one['dense']:.2f}x")
-    if second_core_line(runs):
-        print(second_core_line(runs))
+    core = second_core_line(runs)
+    if core:
+        print(core)
     if rounds > 1:
         print("\nlowest and highest rate of the rounds, particle-steps/s:")
         for name, r in results:
@@ -377,8 +378,9 @@ def device_report(dev, runs, steps, rounds):
     one, two = med.get("demix (1 thread)"), med.get("demix (2 threads)")
     if one and two:
         print(f"demix, 2 threads against 1: {two / one:.2f}x")
-    if second_core_line(runs):
-        print(second_core_line(runs))
+    core = second_core_line(runs)
+    if core:
+        print(core)
     ana = med.get("demix analytic (1 thread)")
     if one and ana:
         print(f"meshed container against the analytic cylinder and floor, demix 1 thread: the meshed run takes "
@@ -406,23 +408,25 @@ def device_report(dev, runs, steps, rounds):
 def second_core(demix):
     """What a second core adds right now (bench/core_check.cpp): (arithmetic
     on two threads against one, about 2.0 on two whole cores; the time to read
-    data the other core wrote over data this core wrote)."""
+    data the other core wrote over data this core wrote), or None when the
+    check is missing or fails (the sitting goes on without it)."""
     check = os.path.join(os.path.dirname(demix), "bench", "demix_core_check")
-    if not os.path.exists(check):
-        return (float("nan"), float("nan"))
-    out = subprocess.run([check], check=True, capture_output=True, text=True).stdout.split()
-    return (float(out[0]), float(out[1]))
+    try:
+        out = subprocess.run([check], check=True, capture_output=True, text=True).stdout.split()
+        return (float(out[0]), float(out[1]))
+    except (OSError, subprocess.CalledProcessError, IndexError, ValueError):
+        return None
 
 
 def second_core_line(runs):
     """The core check before and after each multi-thread run, or None."""
-    checks = [x["core"] for r in runs.values() for x in r if "core" in x]
+    checks = [(name, x["core"]) for name, r in runs.items() for x in r if x.get("core")]
     if not checks:
         return None
-    return ("second core (bench/core_check.cpp) before / after each 2-thread run: arithmetic " +
-            ", ".join(f"{b[0]:.2f} / {e[0]:.2f}" for b, e in checks) +
+    return ("second core (bench/core_check.cpp) before / after each multi-thread run: arithmetic " +
+            ", ".join(f"{b[0]:.2f} / {e[0]:.2f}" for _, (b, e) in checks) +
             " (2.0: a whole core); reading what the other core wrote takes " +
-            ", ".join(f"{b[1]:.2f} / {e[1]:.2f}" for b, e in checks) + " times as long as one's own")
+            ", ".join(f"{b[1]:.2f} / {e[1]:.2f}" for _, (b, e) in checks) + " times as long as one's own")
 
 
 # --------------------------------------------------------------------- main
@@ -461,8 +465,9 @@ def main():
                 several = "threads)" in name
                 before = second_core(a.demix) if several else None
                 runs[case][name].append(run())
-                if several:
-                    runs[case][name][-1]["core"] = (before, second_core(a.demix))
+                after = second_core(a.demix) if several else None
+                if before and after:
+                    runs[case][name][-1]["core"] = (before, after)
     minutes = (time.time() - started) / 60
     print(f"\none sitting on this machine: {len(plan)} case{'s' if len(plan) > 1 else ''}, {a.rounds} "
           f"round{'s' if a.rounds > 1 else ''}, {minutes:.0f} min")

@@ -1,39 +1,55 @@
-// How much a second core adds on this machine right now: a loop of pure
-// arithmetic (independent multiply-add chains, no memory traffic, nothing
-// shared) timed on one thread, then on two side by side. On two whole cores
-// the two threads take the time of one (prints about 2.0). A virtual
-// machine's two cores can be one physical core's two hyperthreads, or share
-// it with another guest, for minutes at a time; the same loop then gives
-// 1.1 to 1.3, and no program gets more from its second thread than that.
+// What a second core adds on this machine right now, two figures:
 //
-// Then the price of data the other core wrote: a thread reads 2 MB (a step's
-// worth of a device case's positions and forces) that the other thread has
-// just written, against 2 MB it wrote itself, and prints how many times as
-// long the first read takes: the data comes from the other core's cache or
-// from memory instead of this core's own cache. A threaded time step hands
-// part of its particles' data from core to core at every loop whose split
-// differs from the last one's, so this is part of what its second thread
-// costs. (On the benchmark machine, 2026-12-24 around noon: 2.5 to 3.0.)
+// 1. Arithmetic: independent multiply-add chains held in registers, nothing
+//    shared, timed on one thread and then on two side by side. On two whole
+//    cores the two threads take the time of one (about 2.0). Two
+//    hyperthreads of one physical core share its arithmetic units (about
+//    1.1 to 1.3), and no program gets more from its second thread than that.
+// 2. Handover: a thread reads 2 MB (about a step's positions and forces of a
+//    device case) that the other thread has just written, against 2 MB it
+//    wrote itself; printed is how many times as long the first read takes
+//    (its data comes from the other core's cache or from memory). A threaded
+//    time step hands part of its particles' data from core to core, so this
+//    is part of what its second thread costs. On the benchmark machine,
+//    2026-12-24 around noon: 2.5 to 3.2, while the arithmetic gave 2.0.
 //
-// bench/compare.py runs this around each 2-thread run and prints both figures
+// bench/compare.py runs this around each multi-thread run and prints both
 // beside the speed-up (bench/README.md).
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <thread>
 #include <vector>
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
 
 namespace {
 
-// Twelve independent chains of four-double vectors (GCC's and Clang's vector
-// extension, whatever the instruction set): more multiplies and adds in flight
-// than a core's arithmetic units take per cycle, so that a core shared with
-// another thread shows as about half the speed. (Scalar chains wait on their
-// own latency and run as fast on a shared core.)
-typedef double Four __attribute__((vector_size(32)));
+using Clock = std::chrono::steady_clock;
 
-double arithmetic(long rounds) {
-  constexpr int kChains = 12;
+void relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#endif
+}
+
+// Four-double vectors (GCC's and Clang's vector extension): with AVX a chain
+// is one register; more multiplies and adds are in flight than a core's units
+// take per cycle, so a shared core shows as about half the speed. (Scalar
+// chains wait on their own latency and run as fast on a shared core.) Without
+// AVX a vector is two registers: half the chains keep them all in registers.
+typedef double Four __attribute__((vector_size(32)));
+#if defined(__AVX__)
+constexpr int kChains = 12;
+#else
+constexpr int kChains = 6;
+#endif
+
+volatile long g_rounds = 20'000'000;  // read at each call: no call can stand for another
+
+[[gnu::noinline]] double arithmetic() {
+  const long rounds = g_rounds;
   Four a[kChains];
   for (int k = 0; k < kChains; ++k) a[k] = Four{1.0, 1.1, 1.2, 1.3} + 1e-3 * k;
   const Four m = {0.9999999, 0.9999999, 0.9999999, 0.9999999}, c = {1e-7, 1e-7, 1e-7, 1e-7};
@@ -44,23 +60,20 @@ double arithmetic(long rounds) {
   return s;
 }
 
-double seconds_of(int threads, long rounds) {
-  volatile double sink = 0;
-  const auto start = std::chrono::steady_clock::now();
+double seconds_of(int threads, double& sink) {
+  const auto start = Clock::now();
+  double other_result = 0;
   std::thread other;
-  if (threads > 1) other = std::thread([&] { sink = sink + arithmetic(rounds); });
-  sink = sink + arithmetic(rounds);
+  if (threads > 1) other = std::thread([&] { other_result = arithmetic(); });
+  const double own_result = arithmetic();
   if (other.joinable()) other.join();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  sink += own_result + other_result;
+  return seconds;
 }
 
-}  // namespace
-
-// Reads of 2 MB written by the other thread over reads of 2 MB written by
-// this one, in turns: the other thread writes, this one reads; this one
-// writes, this one reads.
 // Eight sums side by side, so that the read waits on memory, not on its adds.
-double read_all(const std::vector<Four>& data) {
+[[gnu::noinline]] double read_all(const std::vector<Four>& data) {
   Four a[8] = {};
   for (std::size_t i = 0; i + 8 <= data.size(); i += 8)
     for (int k = 0; k < 8; ++k) a[k] += data[i + k];
@@ -69,47 +82,47 @@ double read_all(const std::vector<Four>& data) {
   return s;
 }
 
-double handover_ratio() {
-  std::vector<Four> data(1 << 16, Four{1, 1, 1, 1});
+// In turns: the other thread writes and this one reads; this one writes and
+// reads. The reads' times, other's over own.
+double handover_ratio(double& sink) {
+  std::vector<Four> data(1 << 16, Four{1, 1, 1, 1});  // 2 MB
   std::atomic<int> turn{0};
   constexpr int kRounds = 100;
   std::thread writer([&] {
     for (int r = 0; r < kRounds; ++r) {
-      while (turn.load(std::memory_order_acquire) != 2 * r) {
-      }
+      while (turn.load(std::memory_order_acquire) != 2 * r) relax();
       for (Four& x : data) x += 1.0;
       turn.store(2 * r + 1, std::memory_order_release);
     }
   });
-  using Clock = std::chrono::steady_clock;
-  double others = 0, own = 0, sum = 0;
+  double others = 0, own = 0;
   for (int r = 0; r < kRounds; ++r) {
-    while (turn.load(std::memory_order_acquire) != 2 * r + 1) {
-    }
+    while (turn.load(std::memory_order_acquire) != 2 * r + 1) relax();
     auto t0 = Clock::now();
-    sum += read_all(data);
+    sink += read_all(data);
     others += std::chrono::duration<double>(Clock::now() - t0).count();
     for (Four& x : data) x += 1.0;
     t0 = Clock::now();
-    sum += read_all(data);
+    sink += read_all(data);
     own += std::chrono::duration<double>(Clock::now() - t0).count();
     turn.store(2 * r + 2, std::memory_order_release);
   }
   writer.join();
-  volatile double sink = sum;
-  (void)sink;
   return others / own;
 }
 
+}  // namespace
+
 int main() {
-  // In turns, one thread then two, ten times: the machine's state can change
-  // within a second, and turns give both the same mix of it.
-  const long rounds = 20'000'000;  // about 0.04 s on one thread
-  double one = 0, two = 0;
+  // One thread then two, in ten turns: the machine's state can change within
+  // a second, and turns give both the same mix of it.
+  double sink = 0, one = 0, two = 0;
   for (int turn = 0; turn < 10; ++turn) {
-    one += seconds_of(1, rounds);
-    two += seconds_of(2, rounds);
+    one += seconds_of(1, sink);
+    two += seconds_of(2, sink);
   }
-  std::printf("%.2f %.2f\n", 2 * one / two, handover_ratio());
+  const double handover = handover_ratio(sink);
+  std::printf("%.2f %.2f\n", 2 * one / two, handover);
+  if (sink == 0.123456789) std::fprintf(stderr, "%g\n", sink);  // the results are used
   return 0;
 }

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/parallel.hpp"
 #include "neighbor/neighbor_list.hpp"
 #include "test_support.hpp"
 
@@ -277,7 +278,7 @@ TEST(NeighborList, RebuildAfterParticlesWereAddedKeepsTheOldPairsHistories) {
 
 // On several threads a build sorts its pairs into rows by groups of the
 // search's lists, each thread counting its own (sort_by_row, taken from
-// 20,000 pairs up): the rows are those of one thread's build and of brute
+// kThreadedScanFrom pairs up): the rows are those of one thread's build and of brute
 // force, histories carried alike, for one size level and for several.
 TEST(NeighborList, ThreadedBuildGivesTheSameRows) {
   std::mt19937_64 rng(41);
@@ -287,7 +288,7 @@ TEST(NeighborList, ThreadedBuildGivesTheSameRows) {
     NeighborList one(skin), two(skin);
     one.build(p, 1);
     two.build(p, 2);
-    ASSERT_GT(one.pair_count(), 20000u) << "the threaded sort is not exercised";
+    ASSERT_GE(one.pair_count(), kThreadedScanFrom) << "the threaded sort is not exercised";
     expect_well_formed(two, p.size());
     EXPECT_EQ(two.row_start(), one.row_start());
     EXPECT_EQ(two.col(), one.col());

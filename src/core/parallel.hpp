@@ -23,7 +23,9 @@ enum class Schedule { Static, Dynamic };
 // Scans and the drift take a few nanoseconds per particle, the pair sweep and
 // the wall loop tens. Set on the pour benchmark (bench/pour), whose particle
 // count grows from none: with 4096 and 1000 (the numbers of OpenMP's 3.5 us
-// regions) its first quarter ran its drift on one thread.
+// regions) its first quarter ran its drift on one thread. Loops over other
+// cheap items (a rebuild's pair keys and rows, a few nanoseconds each) take
+// kThreadedScanFrom too.
 inline constexpr std::size_t kThreadedScanFrom = 1024;
 inline constexpr std::size_t kThreadedSweepFrom = 256;
 

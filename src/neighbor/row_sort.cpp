@@ -72,7 +72,8 @@ void sort_by_row(const std::vector<std::vector<std::uint64_t>>& found, std::size
     return static_cast<std::size_t>(std::lower_bound(start.begin(), start.end() - 1, target) - start.begin());
   };
   parallel_for(threads, groups, [&](std::size_t b) {
-    for (std::size_t r = key_row(b); r < key_row(b + 1); ++r)
+    const std::size_t r0 = key_row(b), r1 = key_row(b + 1);
+    for (std::size_t r = r0; r < r1; ++r)
       for (std::int32_t a = start[r] + 1; a < start[r + 1]; ++a) {
         const std::uint64_t key = out[a];
         std::int32_t c = a;

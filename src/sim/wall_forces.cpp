@@ -32,10 +32,6 @@ void WallForces::add_particle() {
   for (WallSlot& s : slots_) s.add_particle();
 }
 
-void WallForces::compact(const std::vector<std::int64_t>& old_to_new) {
-  for (WallSlot& s : slots_) s.compact(old_to_new);
-}
-
 void WallForces::compact_candidates(const std::vector<std::int64_t>& old_to_new) {
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     if (!has_list(w)) continue;

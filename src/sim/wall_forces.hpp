@@ -34,9 +34,8 @@ class WallForces {
 
   // Particles' lifecycle: the histories follow them.
   void add_particle();
-  void compact(const std::vector<std::int64_t>& old_to_new);
-  // One slot's share of compact(), for callers that spread the slots over
-  // threads (Simulation::particles_compacted).
+  // A compaction, slot by slot (Simulation::particles_compacted spreads the
+  // slots over the threads).
   void compact_slot(std::size_t slot, const std::vector<std::int64_t>& old_to_new) {
     slots_[slot].compact(old_to_new);
   }
