@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <random>
 #include <set>
 #include <utility>
@@ -550,6 +551,70 @@ TEST(NeighborList, SimulationKeepsHistoriesWhenAParticleLeaves) {
     EXPECT_LT(norm(a.particles().x[i] - b.particles().x[i]), 1e-12) << i;
     EXPECT_LT(norm(a.particles().v[i] - b.particles().v[i]), 1e-12 * vs) << i;
     EXPECT_LT(norm(a.particles().omega[i] - b.particles().omega[i]) * r, 1e-12 * ws) << i;
+  }
+}
+
+}  // namespace
+}  // namespace demix
+
+namespace demix {
+namespace {
+
+// A block the list says cannot reach a box holds no sphere that reaches it,
+// with every sphere moved up to half the skin since the build (the most a
+// valid list allows), for boxes all over the bed, on one thread and on two;
+// and a block holding a sphere inside the box is never skipped. After a
+// compaction no rows are in blocks until the next build.
+TEST(NeighborList, BlocksThatCannotReachABoxHoldNoSphereThatDoes) {
+  std::mt19937_64 rng(77);
+  for (int threads : {1, 2}) {
+    Particles p = random_particles(3000, {1.0}, 0, 0, 0.3, rng);  // equal radii: no slack from a larger one
+    // In order of height, as a renumbering leaves them: blocks are layers.
+    std::vector<std::int64_t> order(p.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](std::int64_t i, std::int64_t j) { return p.x[i].z < p.x[j].z; });
+    p.permute(order);
+    const double skin = 0.4;
+    NeighborList nl(skin);
+    nl.build(p, threads);
+    ASSERT_EQ(nl.boxed_rows(), p.size());
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (Vec3& x : p.x) {
+      Vec3 d{u(rng), u(rng), u(rng)};
+      if (norm(d) > 0) x += d * (0.5 * skin * 0.999 / norm(d));
+      ASSERT_FALSE(nl.moved_too_far(static_cast<std::size_t>(&x - p.x.data()), x));
+    }
+    Vec3 lo{1e9, 1e9, 1e9}, hi = -lo;
+    for (const Vec3& x : p.x)
+      for (int d = 0; d < 3; ++d) {
+        lo[d] = std::min(lo[d], x[d]);
+        hi[d] = std::max(hi[d], x[d]);
+      }
+    std::uniform_real_distribution<double> where(0, 1), size(0, 0.2);
+    std::size_t skipped = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      Vec3 a, b;
+      for (int d = 0; d < 3; ++d) {
+        a[d] = lo[d] + where(rng) * (hi[d] - lo[d]);
+        b[d] = a[d] + size(rng) * (hi[d] - lo[d]);
+      }
+      const double pad = 0.5 * where(rng);
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const double m = pad + p.radius[i];
+        const bool reaches = p.x[i].x > a.x - m && p.x[i].x < b.x + m && p.x[i].y > a.y - m &&
+                             p.x[i].y < b.y + m && p.x[i].z > a.z - m && p.x[i].z < b.z + m;
+        const bool may = nl.block_may_reach(i / NeighborList::kBoxBlock, a, b, pad);
+        if (reaches) ASSERT_TRUE(may) << "sphere " << i << " reaches the box; its block was skipped";
+        skipped += !may;
+      }
+    }
+    EXPECT_GT(skipped, p.size() * 50) << "the blocks skip nothing: the test cannot fail";
+    std::vector<std::int64_t> map(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) map[i] = i == 5 ? -1 : static_cast<std::int64_t>(i < 5 ? i : i - 1);
+    std::vector<char> keep(p.size(), 1);
+    keep[5] = 0;
+    p.compact(keep);
+    if (nl.compact(map, p)) EXPECT_EQ(nl.boxed_rows(), 0u);
   }
 }
 

@@ -8,6 +8,7 @@
 #include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "fmt/format.h"
+#include "neighbor/neighbor_list.hpp"
 
 namespace demix {
 namespace {
@@ -170,7 +171,12 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
   const double reach = 2 * rmax + 1e-12;
   // The particles near the region, in blocks of the store on the threads
   // (a pour tests every particle at every batch: alone, the scan left the
-  // second thread idle for 3 % of the pour benchmark), joined in order.
+  // second thread idle for 3 % of the pour benchmark), joined in order. The
+  // neighbour list's blocks that no sphere of theirs can bring near the region
+  // are skipped (NeighborList::block_may_reach: the heap below a pour's feed),
+  // so the same particles are found, fewer tested.
+  const NeighborList& nlist = sim.neighbors();
+  const std::size_t boxed = nlist.boxed_rows();
   const std::size_t blocks = chunk_count(sim.threads(), p.size(), kThreadedScanFrom);
   std::vector<std::vector<std::size_t>> near_in(blocks);
   std::vector<double> rmax_in(blocks, rmax);
@@ -178,14 +184,24 @@ InsertResult place_particles(Simulation& sim, const InsertSpec& spec, std::vecto
     const Vec3* x = p.x.data();
     const double* radius = p.radius.data();
     std::vector<std::size_t>& found = near_in[b];
-    for (std::size_t i = begin; i < end; ++i) {
-      const double pad = reach + radius[i];
-      // & rather than &&: no branch per coordinate (most particles are far)
-      const bool in = (x[i].x > lo.x - pad) & (x[i].x < hi.x + pad) & (x[i].y > lo.y - pad) & (x[i].y < hi.y + pad) &
-                      (x[i].z > lo.z - pad) & (x[i].z < hi.z + pad);
-      if (in) found.push_back(i);
+    auto test = [&](std::size_t from, std::size_t to) {
+      for (std::size_t i = from; i < to; ++i) {
+        const double pad = reach + radius[i];
+        // & rather than &&: no branch per coordinate (most particles are far)
+        const bool in = (x[i].x > lo.x - pad) & (x[i].x < hi.x + pad) & (x[i].y > lo.y - pad) &
+                        (x[i].y < hi.y + pad) & (x[i].z > lo.z - pad) & (x[i].z < hi.z + pad);
+        if (in) found.push_back(i);
+      }
+    };
+    std::size_t i = begin;
+    while (i < std::min(end, boxed)) {
+      const std::size_t box = i / NeighborList::kBoxBlock;
+      const std::size_t stop = std::min({end, boxed, (box + 1) * NeighborList::kBoxBlock});
+      if (nlist.block_may_reach(box, lo, hi, reach)) test(i, stop);
+      i = stop;
     }
-    for (std::size_t i : found) rmax_in[b] = std::max(rmax_in[b], radius[i]);
+    test(i, end);
+    for (std::size_t k : found) rmax_in[b] = std::max(rmax_in[b], radius[k]);
   });
   std::vector<std::size_t> nearby = std::move(near_in[0]);
   for (std::size_t b = 1; b < blocks; ++b) nearby.insert(nearby.end(), near_in[b].begin(), near_in[b].end());

@@ -152,27 +152,36 @@ void NeighborList::build(const Particles& p, int threads) {
               : 0;
   });
 
-  // The particles' box, per chunk and then over chunks (minima and maxima:
-  // the same box whatever the split).
+  // The particles' box per block of kBoxBlock rows (kept: block_may_reach),
+  // on the threads, then over the blocks (minima and maxima: the same box
+  // whatever the split).
   const Vec3 far{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
                  std::numeric_limits<double>::max()};
-  chunk_lo_.assign(particle_chunks, far);
-  chunk_hi_.assign(particle_chunks, -far);
-  for_chunks(threads, n, particle_chunks, [&](std::size_t c, std::size_t from, std::size_t to) {
-    Vec3 clo = far, chi = -far;
-    for (std::size_t i = from; i < to; ++i)
-      for (int d = 0; d < 3; ++d) {
-        clo[d] = std::min(clo[d], p.x[i][d]);
-        chi[d] = std::max(chi[d], p.x[i][d]);
+  const std::size_t blocks = (n + kBoxBlock - 1) / kBoxBlock;
+  block_lo_.resize(blocks);
+  block_hi_.resize(blocks);
+  block_rmax_.resize(blocks);
+  for_chunks(threads, blocks, std::min(blocks, particle_chunks), [&](std::size_t, std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b) {
+      Vec3 blo = far, bhi = -far;
+      double r = 0;
+      for (std::size_t i = b * kBoxBlock; i < std::min(n, (b + 1) * kBoxBlock); ++i) {
+        for (int d = 0; d < 3; ++d) {
+          blo[d] = std::min(blo[d], p.x[i][d]);
+          bhi[d] = std::max(bhi[d], p.x[i][d]);
+        }
+        r = std::max(r, p.radius[i]);
       }
-    chunk_lo_[c] = clo;
-    chunk_hi_[c] = chi;
+      block_lo_[b] = blo;
+      block_hi_[b] = bhi;
+      block_rmax_[b] = r;
+    }
   });
   Vec3 lo = far, hi = -far;
-  for (std::size_t c = 0; c < particle_chunks; ++c)
+  for (std::size_t b = 0; b < blocks; ++b)
     for (int d = 0; d < 3; ++d) {
-      lo[d] = std::min(lo[d], chunk_lo_[c][d]);
-      hi[d] = std::max(hi[d], chunk_hi_[c][d]);
+      lo[d] = std::min(lo[d], block_lo_[b][d]);
+      hi[d] = std::max(hi[d], block_hi_[b][d]);
     }
 
   std::vector<CellGrid>& grids = grids_;  // kept for append

@@ -68,6 +68,25 @@ class NeighborList {
   std::uint64_t appends() const { return appends_; }
   bool valid() const { return valid_; }
 
+  // Where the particles can be now, by blocks of kBoxBlock rows: a build keeps
+  // each block's box of positions and its largest radius, and while the list
+  // stays valid no particle is more than half the skin from its place at the
+  // build. Rows 0 .. boxed_rows() - 1 are in blocks (none after a compaction
+  // or a renumbering, until the next build; appended rows never are).
+  // block_may_reach(b, lo, hi, pad): may a sphere of block b come within pad
+  // of the box lo..hi (false only when none can)? A scan for the particles
+  // near a region then skips the blocks that cannot be (insertion's).
+  static constexpr std::size_t kBoxBlock = 256;
+  std::size_t boxed_rows() const { return valid_ && !has_pending_ ? grid_rows_ : 0; }
+  bool block_may_reach(std::size_t b, const Vec3& lo, const Vec3& hi, double pad) const {
+    // A thousandth more than half the skin: rounding in the rule's squares.
+    const double m = pad + block_rmax_[b] + 0.5005 * skin_;
+    const Vec3& bl = block_lo_[b];
+    const Vec3& bh = block_hi_[b];
+    return bl.x - m <= hi.x && bh.x + m >= lo.x && bl.y - m <= hi.y && bh.y + m >= lo.y && bl.z - m <= hi.z &&
+           bh.z + m >= lo.z;
+  }
+
   std::size_t rows() const { return row_start_.empty() ? 0 : row_start_.size() - 1; }
   std::size_t pair_count() const { return col_.size(); }
   const std::vector<std::int32_t>& row_start() const { return row_start_; }
@@ -155,7 +174,8 @@ class NeighborList {
   };
   std::vector<int> level_of_;
   std::vector<std::size_t> cell_of_;
-  std::vector<Vec3> chunk_lo_, chunk_hi_;  // the particles' box per chunk of a build
+  std::vector<Vec3> block_lo_, block_hi_;  // the build's box of each block of kBoxBlock rows
+  std::vector<double> block_rmax_;         // and its largest radius
   std::vector<std::vector<Packed>> packed_;
   // The last build's grids, kept for append: they index particles
   // 0 .. grid_rows_ - 1 at their places at the build. A compaction
