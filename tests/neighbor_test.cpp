@@ -561,61 +561,108 @@ namespace demix {
 namespace {
 
 // A block the list says cannot reach a box holds no sphere that reaches it,
-// with every sphere moved up to half the skin since the build (the most a
-// valid list allows), for boxes all over the bed, on one thread and on two;
-// and a block holding a sphere inside the box is never skipped. After a
-// compaction no rows are in blocks until the next build.
+// with every sphere moved by just under half the skin along an axis since
+// the build (the most a valid list allows), for boxes all over the bed, on
+// one thread and on two, and also after the skin shrank (a pour's new
+// smallest sphere): the margin is the skin the particles moved under. After
+// a compaction no rows are in blocks until the next build.
 TEST(NeighborList, BlocksThatCannotReachABoxHoldNoSphereThatDoes) {
   std::mt19937_64 rng(77);
-  for (int threads : {1, 2}) {
-    Particles p = random_particles(3000, {1.0}, 0, 0, 0.3, rng);  // equal radii: no slack from a larger one
-    // In order of height, as a renumbering leaves them: blocks are layers.
-    std::vector<std::int64_t> order(p.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](std::int64_t i, std::int64_t j) { return p.x[i].z < p.x[j].z; });
-    p.permute(order);
-    const double skin = 0.4;
-    NeighborList nl(skin);
-    nl.build(p, threads);
-    ASSERT_EQ(nl.boxed_rows(), p.size());
-    std::uniform_real_distribution<double> u(-1, 1);
-    for (Vec3& x : p.x) {
-      Vec3 d{u(rng), u(rng), u(rng)};
-      if (norm(d) > 0) x += d * (0.5 * skin * 0.999 / norm(d));
-      ASSERT_FALSE(nl.moved_too_far(static_cast<std::size_t>(&x - p.x.data()), x));
-    }
-    Vec3 lo{1e9, 1e9, 1e9}, hi = -lo;
-    for (const Vec3& x : p.x)
-      for (int d = 0; d < 3; ++d) {
-        lo[d] = std::min(lo[d], x[d]);
-        hi[d] = std::max(hi[d], x[d]);
-      }
-    std::uniform_real_distribution<double> where(0, 1), size(0, 0.2);
-    std::size_t skipped = 0;
-    for (int trial = 0; trial < 200; ++trial) {
-      Vec3 a, b;
-      for (int d = 0; d < 3; ++d) {
-        a[d] = lo[d] + where(rng) * (hi[d] - lo[d]);
-        b[d] = a[d] + size(rng) * (hi[d] - lo[d]);
-      }
-      const double pad = 0.5 * where(rng);
+  for (int threads : {1, 2})
+    for (bool shrink : {false, true}) {
+      Particles p = random_particles(3000, {1.0}, 0, 0, 0.3, rng);  // equal radii: no slack from a larger one
+      // In Morton order of cells (as a renumbering leaves them, compact on
+      // every axis): a block's box is small in x, y and z alike.
+      auto morton = [&](const Vec3& x) {
+        std::uint64_t key = 0;
+        for (int bit = 0; bit < 10; ++bit)
+          for (int d = 0; d < 3; ++d) {
+            const auto c = static_cast<std::uint64_t>(std::clamp(x[d] + 512.0, 0.0, 1023.0));
+            key |= ((c >> bit) & 1u) << (3 * bit + d);
+          }
+        return key;
+      };
+      std::vector<std::int64_t> order(p.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::sort(order.begin(), order.end(),
+                [&](std::int64_t i, std::int64_t j) { return morton(p.x[i]) < morton(p.x[j]); });
+      p.permute(order);
+      const double skin = 0.4;
+      NeighborList nl(skin);
+      nl.build(p, threads);
+      ASSERT_EQ(nl.boxed_rows(), p.size());
+      const std::vector<Vec3> at_build = p.x;
+      std::uniform_int_distribution<int> axis(0, 5);
       for (std::size_t i = 0; i < p.size(); ++i) {
-        const double m = pad + p.radius[i];
-        const bool reaches = p.x[i].x > a.x - m && p.x[i].x < b.x + m && p.x[i].y > a.y - m &&
-                             p.x[i].y < b.y + m && p.x[i].z > a.z - m && p.x[i].z < b.z + m;
-        const bool may = nl.block_may_reach(i / NeighborList::kBoxBlock, a, b, pad);
-        if (reaches) ASSERT_TRUE(may) << "sphere " << i << " reaches the box; its block was skipped";
-        skipped += !may;
+        const int k = axis(rng);
+        p.x[i][k % 3] += (k < 3 ? 1 : -1) * 0.5 * skin * 0.999;
+        ASSERT_FALSE(nl.moved_too_far(i, p.x[i]));
       }
+      if (shrink) nl.set_skin(0.25 * skin);
+      Vec3 lo{1e9, 1e9, 1e9}, hi = -lo;
+      for (const Vec3& x : p.x)
+        for (int d = 0; d < 3; ++d) {
+          lo[d] = std::min(lo[d], x[d]);
+          hi[d] = std::max(hi[d], x[d]);
+        }
+      // Boxes all over the bed, and boxes just beyond each block's box at the
+      // build on each side (a tenth of the skin past where its spheres could
+      // reach unmoved): only the spheres that moved out reach those.
+      struct Query {
+        Vec3 a, b;
+        double pad;
+      };
+      std::vector<Query> queries;
+      std::uniform_real_distribution<double> where(0, 1), size(0, 0.2);
+      for (int trial = 0; trial < 300; ++trial) {
+        Query q;
+        for (int d = 0; d < 3; ++d) {
+          q.a[d] = lo[d] + where(rng) * (hi[d] - lo[d]);
+          q.b[d] = q.a[d] + size(rng) * (hi[d] - lo[d]);
+        }
+        q.pad = 0.5 * where(rng);
+        queries.push_back(q);
+      }
+      for (std::size_t first = 0; first < p.size(); first += NeighborList::kBoxBlock) {
+        Vec3 blo{1e9, 1e9, 1e9}, bhi = -blo;
+        for (std::size_t i = first; i < std::min(p.size(), first + NeighborList::kBoxBlock); ++i)
+          for (int d = 0; d < 3; ++d) {
+            blo[d] = std::min(blo[d], at_build[i][d]);
+            bhi[d] = std::max(bhi[d], at_build[i][d]);
+          }
+        const double pad = 0.1, reach = pad + 1.0 + 0.1 * skin;  // radius 1
+        for (int d = 0; d < 3; ++d) {
+          Query up{blo, bhi, pad}, down{blo, bhi, pad};
+          up.a[d] = bhi[d] + reach;
+          up.b[d] = up.a[d] + 0.1;
+          down.b[d] = blo[d] - reach;
+          down.a[d] = down.b[d] - 0.1;
+          queries.push_back(up);
+          queries.push_back(down);
+        }
+      }
+      std::size_t skipped = 0;
+      for (const Query& q : queries) {
+        const Vec3 &a = q.a, &b = q.b;
+        const double pad = q.pad;
+        for (std::size_t i = 0; i < p.size(); ++i) {
+          const double m = pad + p.radius[i];
+          const bool reaches = p.x[i].x > a.x - m && p.x[i].x < b.x + m && p.x[i].y > a.y - m &&
+                               p.x[i].y < b.y + m && p.x[i].z > a.z - m && p.x[i].z < b.z + m;
+          const bool may = nl.block_may_reach(i / NeighborList::kBoxBlock, a, b, pad);
+          if (reaches) ASSERT_TRUE(may) << "sphere " << i << " reaches the box; its block was skipped";
+          skipped += !may;
+        }
+      }
+      EXPECT_GT(skipped, p.size() * 150) << "the blocks skip little: the test would hardly fail";
+      std::vector<std::int64_t> map(p.size());
+      for (std::size_t i = 0; i < p.size(); ++i) map[i] = i == 5 ? -1 : static_cast<std::int64_t>(i < 5 ? i : i - 1);
+      std::vector<char> keep(p.size(), 1);
+      keep[5] = 0;
+      p.compact(keep);
+      ASSERT_TRUE(nl.compact(map, p));
+      EXPECT_EQ(nl.boxed_rows(), 0u);
     }
-    EXPECT_GT(skipped, p.size() * 50) << "the blocks skip nothing: the test cannot fail";
-    std::vector<std::int64_t> map(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i) map[i] = i == 5 ? -1 : static_cast<std::int64_t>(i < 5 ? i : i - 1);
-    std::vector<char> keep(p.size(), 1);
-    keep[5] = 0;
-    p.compact(keep);
-    if (nl.compact(map, p)) EXPECT_EQ(nl.boxed_rows(), 0u);
-  }
 }
 
 }  // namespace

@@ -139,7 +139,12 @@ TEST(ThreadPool, AThreadLeftOutOfManyLoopsStillTakesItsPart) {
   within_a_minute([] {
     std::vector<std::thread::id> who(3);
     parallel_for(3, 3, [&](std::size_t t) { who[t] = std::this_thread::get_id(); });
-    for (int loop = 0; loop < 100000; ++loop) parallel_for(2, 2, [](std::size_t) {});
+    // 3,000 loops: the left-out thread has slept long before the last (it
+    // sleeps after 0.2 ms), and on a loaded machine, where each loop waits
+    // for a core (three threads on two cores spin not at all: about 2 ms a
+    // loop with three other busy processes), they still end well within
+    // the minute; 100,000 did not.
+    for (int loop = 0; loop < 3000; ++loop) parallel_for(2, 2, [](std::size_t) {});
     std::vector<std::thread::id> again(3);
     parallel_for(3, 3, [&](std::size_t t) { again[t] = std::this_thread::get_id(); });
     EXPECT_EQ(again, who);

@@ -158,6 +158,7 @@ void NeighborList::build(const Particles& p, int threads) {
   const Vec3 far{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
                  std::numeric_limits<double>::max()};
   const std::size_t blocks = (n + kBoxBlock - 1) / kBoxBlock;
+  box_skin_ = skin_;
   block_lo_.resize(blocks);
   block_hi_.resize(blocks);
   block_rmax_.resize(blocks);

@@ -30,7 +30,13 @@ class NeighborList {
  public:
   explicit NeighborList(double skin = 0, double level_ratio = 3.0) : skin_(skin), level_ratio_(level_ratio) {}
 
-  void set_skin(double s) { skin_ = s; }
+  // A smaller skin than at the build leaves the particles as far from their
+  // places at the build as the larger one allowed: the blocks' margin keeps
+  // the largest skin since the build (block_may_reach).
+  void set_skin(double s) {
+    skin_ = s;
+    box_skin_ = std::max(box_skin_, s);
+  }
   double skin() const { return skin_; }
 
   // Rebuild from current positions; the history of pairs that stay in the list
@@ -79,8 +85,9 @@ class NeighborList {
   static constexpr std::size_t kBoxBlock = 256;
   std::size_t boxed_rows() const { return valid_ && !has_pending_ ? grid_rows_ : 0; }
   bool block_may_reach(std::size_t b, const Vec3& lo, const Vec3& hi, double pad) const {
-    // A thousandth more than half the skin: rounding in the rule's squares.
-    const double m = pad + block_rmax_[b] + 0.5005 * skin_;
+    // A thousandth more than half the largest skin since the build: rounding
+    // in the rule's squares.
+    const double m = pad + block_rmax_[b] + 0.5005 * box_skin_;
     const Vec3& bl = block_lo_[b];
     const Vec3& bh = block_hi_[b];
     return bl.x - m <= hi.x && bh.x + m >= lo.x && bl.y - m <= hi.y && bh.y + m >= lo.y && bl.z - m <= hi.z &&
@@ -176,6 +183,7 @@ class NeighborList {
   std::vector<std::size_t> cell_of_;
   std::vector<Vec3> block_lo_, block_hi_;  // the build's box of each block of kBoxBlock rows
   std::vector<double> block_rmax_;         // and its largest radius
+  double box_skin_ = 0;                    // the largest skin since the build
   std::vector<std::vector<Packed>> packed_;
   // The last build's grids, kept for append: they index particles
   // 0 .. grid_rows_ - 1 at their places at the build. A compaction
