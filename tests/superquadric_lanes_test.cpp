@@ -219,7 +219,8 @@ bool same_warm(const PairWarmStart& x, const PairWarmStart& y) {
   return std::memcmp(&x.midway_in_i, &y.midway_in_i, sizeof(Vec3)) == 0 &&
          std::memcmp(&x.normal_in_i, &y.normal_in_i, sizeof(Vec3)) == 0 &&
          std::memcmp(&x.mu, &y.mu, sizeof(double)) == 0 && std::memcmp(&x.growth, &y.growth, sizeof(double)) == 0 &&
-         x.has_midway == y.has_midway && x.has_normal == y.has_normal;
+         x.has_midway == y.has_midway && x.has_normal == y.has_normal &&
+         std::memcmp(x.drift, y.drift, sizeof(x.drift)) == 0 && x.mu_drift == y.mu_drift;
 }
 
 // The pairs of `all` (computed as one batch) again in reverse order, in
@@ -304,6 +305,66 @@ TEST(SuperquadricLanes, SphereLimitGivesTheSphereContact) {
     EXPECT_NEAR(out[k].overlap, delta, 1e-9 * delta) << k;
     EXPECT_LT(norm(out[k].normal - n), 1e-9) << k;
     EXPECT_LT(norm(out[k].point - (a[k].centre - n * (ri - 0.5 * delta))), 1e-9 * ri) << k;
+  }
+}
+
+// Pairs in steady relative motion (b moves and turns by the same small step
+// each call, as in a settled bed): from the second call on the lanes start
+// at the last solution moved on by its last change (PairWarmStart::drift).
+// On the third call that start needs fewer Newton iterations than the
+// second call's plain warm start (one for most pairs), and the contact is
+// the scalar solver's (started from the plain warm start) to its tolerances.
+TEST(SuperquadricLanes, SteadyMotionConvergesFromThePredictedStart) {
+  for (const double n : {4.55, 10.05}) {
+    const int count = 400;
+    WarmPairs w = warm_pairs(n, count, 31, 0.01, 0.05);
+    for (int k = 0; k < count; ++k) {  // a fresh warm start at the current pose: no change recorded yet
+      w.warm[k] = PairWarmStart{};
+      superquadric_contact(w.a[k], w.b[k], &w.warm[k]);
+    }
+    Rng rng(32);
+    std::vector<Vec3> step(count);
+    std::vector<Quaternion> turn(count);
+    for (int k = 0; k < count; ++k) {
+      step[k] = random_unit(rng) * 1e-4;
+      turn[k] = from_axis_angle(random_unit(rng), 1e-4);
+    }
+    std::vector<PairWarmStart> warm = w.warm;
+    double iterations[2] = {0, 0};
+    int solved[2] = {0, 0};
+    for (int call = 0; call < 2; ++call) {
+      for (int k = 0; k < count; ++k) {
+        w.b[k].centre += step[k];
+        w.b[k].rotation = to_matrix(turn[k]) * w.b[k].rotation;
+      }
+      std::vector<PairWarmStart> before = warm;
+      const std::vector<PairContact> lanes = on_lanes(w, warm);
+      for (int k = 0; k < count; ++k) {
+        const PairContact& l = lanes[k];
+        if (!l.counts.on_lanes || !l.touching) continue;
+        ++solved[call];
+        iterations[call] += l.counts.iterations;
+        PairWarmStart plain = before[k];
+        plain.drift[0] = plain.drift[1] = plain.drift[2] = plain.mu_drift = 0;
+        const PairContact s = superquadric_contact(w.a[k], w.b[k], &plain);
+        const double size = std::max(w.a[k].bounding_radius(), w.b[k].bounding_radius());
+        EXPECT_NEAR(l.growth, s.growth, 1e-12) << n << " " << k;
+        EXPECT_LT(norm(l.normal - s.normal), 1e-9) << n << " " << k;
+        EXPECT_NEAR(l.overlap, s.overlap, 1e-11 * size) << n << " " << k;
+        EXPECT_LT(norm(l.point - s.point), 1e-6 * size) << n << " " << k;
+      }
+      if (call == 0) {
+        // The first call had no change to go on: no drift was used.
+        for (const PairWarmStart& x : before) EXPECT_EQ(x.drift[0], 0.0f);
+      }
+    }
+    ASSERT_GT(solved[0], 0.9 * count) << n;
+    ASSERT_GT(solved[1], 0.9 * count) << n;
+    const double plain = iterations[0] / solved[0], predicted = iterations[1] / solved[1];
+    EXPECT_LT(predicted, 0.75 * plain) << n;
+    EXPECT_LT(predicted, 1.3) << n;
+    RecordProperty("iterations_plain_n" + std::to_string(static_cast<int>(n * 100)), std::to_string(plain));
+    RecordProperty("iterations_predicted_n" + std::to_string(static_cast<int>(n * 100)), std::to_string(predicted));
   }
 }
 

@@ -250,6 +250,10 @@ inline void contact_at(const PlacedSuperquadric& a_world, const Vec3& b_centre, 
   // position there is fixed by round-off), X stays put.
   out.point = a_world.centre + rot * (x + n * dot((pa + pb) * 0.5 - x, n));
   if (warm) {
+    const bool continued = warm->has_midway && warm->growth < 1 && out.touching;
+    const Vec3 d = continued ? x - warm->midway_in_i : Vec3{};
+    for (int k = 0; k < 3; ++k) warm->drift[k] = static_cast<float>(d[k]);
+    warm->mu_drift = continued ? static_cast<float>(mu - warm->mu) : 0.0f;
     warm->has_midway = warm->has_normal = true;
     warm->midway_in_i = x;
     warm->normal_in_i = n;

@@ -1,5 +1,7 @@
 #include "shape/superquadric_contact.hpp"
 
+#include <algorithm>
+
 #include "shape/growth_distance.hpp"
 #include "shape/growth_lanes.hpp"
 
@@ -18,14 +20,23 @@ PairContact superquadric_sphere_contact(const PlacedSuperquadric& i, const Place
 
 namespace {
 
+// The lanes' start: the last solution moved on by its last change, a
+// first-order prediction of this step's (the bodies move little between
+// steps, so Newton's quadratic convergence then needs one iteration where
+// the last solution itself needed two).
+Vec3 predicted_midway(const PairWarmStart& w) {
+  return w.midway_in_i + Vec3{double(w.drift[0]), double(w.drift[1]), double(w.drift[2])};
+}
+double predicted_mu(const PairWarmStart& w) { return std::clamp(w.mu + double(w.mu_drift), 1e-9, 1 - 1e-9); }
+
 // The lanes' description of the pair (i, j) with j seen in i's frame.
 growth::LanePair lane_pair(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& w) {
   const PlacedSuperquadric b = in_frame_of(i, j);
-  return {i.shape, j.shape, 0.0, b.centre, b.rotation, w.midway_in_i, w.mu};
+  return {i.shape, j.shape, 0.0, b.centre, b.rotation, predicted_midway(w), predicted_mu(w)};
 }
 growth::LanePair lane_pair(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& w) {
   const PlacedSphere b = in_frame_of(i, j);
-  return {i.shape, nullptr, b.radius, b.centre, Mat3::identity(), w.midway_in_i, w.mu};
+  return {i.shape, nullptr, b.radius, b.centre, Mat3::identity(), predicted_midway(w), predicted_mu(w)};
 }
 
 PairContact scalar_contact(const PlacedSuperquadric& i, const PlacedSuperquadric& j, PairWarmStart* w) {

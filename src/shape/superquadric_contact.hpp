@@ -68,6 +68,12 @@ struct PairWarmStart {
   double growth = 0;        // sigma* of the last call
   bool has_midway = false;  // a solution of the last call
   bool has_normal = false;  // a normal (a separating axis when the pair was apart)
+  // The last call's change of the midway point and multiplier, when the pair
+  // touched at both of the last two calls (0 otherwise): the SIMD lanes start
+  // from midway_in_i + drift (superquadric_contacts). Floats: a prediction
+  // needs no more, and the pair's record stays small.
+  float drift[3] = {0, 0, 0};
+  float mu_drift = 0;
 };
 
 struct PairContact {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <type_traits>
 
 #include "contact/contact_law.hpp"
 #include "core/parallel.hpp"
@@ -87,9 +88,10 @@ void ShapePairForces::remap(const std::vector<std::int64_t>& map) {
   remapped_ = true;
 }
 
+template <class Out>
 void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
                                      const MaterialTable& m, const double* r_eq, const PlacedSuperquadric* placed,
-                                     Pair* pairs, std::size_t count, double history_dt, Result* results,
+                                     Pair* pairs, std::size_t count, double history_dt, Out* results,
                                      NarrowPhaseTally& tally) {
   // The pairs of superquadrics with a warm start wait in a batch for the SIMD
   // lanes (superquadric_contacts); the others are taken at once.
@@ -105,7 +107,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
     superquadric_contacts(lane_i, lane_j, lane_warm, filled, lane_contact);
     for (std::size_t l = 0; l < filled; ++l) {
       tally.add(lane_contact[l].counts);
-      results[lane_pair[l]] = finish(p, b, shapes, m, r_eq, pairs[lane_pair[l]], lane_contact[l], history_dt);
+      finish(p, b, shapes, m, r_eq, pairs[lane_pair[l]], lane_contact[l], history_dt, results[lane_pair[l]]);
     }
     filled = 0;
   };
@@ -123,7 +125,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
     for (std::size_t l = 0; l < spheres; ++l) {
       tally.add(sphere_contact[l].counts);
       const PairContact c = sphere_is_i[l] ? swapped(sphere_contact[l]) : sphere_contact[l];
-      results[sphere_pair[l]] = finish(p, b, shapes, m, r_eq, pairs[sphere_pair[l]], c, history_dt);
+      finish(p, b, shapes, m, r_eq, pairs[sphere_pair[l]], c, history_dt, results[sphere_pair[l]]);
     }
     spheres = 0;
   };
@@ -164,23 +166,25 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
         continue;
       }
     }
-    results[k] = finish(p, b, shapes, m, r_eq, pair, c, history_dt);
+    finish(p, b, shapes, m, r_eq, pair, c, history_dt, results[k]);
   }
   if (filled > 0) flush();
   if (spheres > 0) flush_spheres();
 }
 
-ShapePairForces::Result ShapePairForces::finish(const Particles& p, const Bodies& b,
-                                                const std::vector<SpeciesShape>& shapes, const MaterialTable& m,
-                                                const double* r_eq, Pair& pair, const PairContact& c,
-                                                double history_dt) {
-  Result out;
+template <class Out>
+void ShapePairForces::finish(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
+                             const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c,
+                             double history_dt, Out& out) {
+  // Written in place: a returned struct, copied out with wide loads, waited
+  // for its narrow stores to land (store forwarding fails across sizes).
+  out.touching = 0;
   const auto i = static_cast<std::size_t>(pair.key >> 32), j = static_cast<std::size_t>(pair.key & kLow);
   const double reach = p.radius[i] + p.radius[j];
   if (!c.touching) {
     if (pair.touching) pair.history = ContactHistory{};  // ended: forget its history
     pair.touching = 0;
-    return out;
+    return;
   }
   // The contact begins: its length scale, the centres' distance along the
   // normal at which the bodies would just touch (for spheres r_i + r_j).
@@ -235,12 +239,13 @@ ShapePairForces::Result ShapePairForces::finish(const Particles& p, const Bodies
   out.force = r.force;
   out.torque_i = r.torque_i + cross(c.midway - p.x[i], fn) + cross(ri, ft);
   out.torque_j = r.torque_j - cross(c.midway - p.x[j], fn) - cross(rj, ft);
-  out.normal_force = r.normal_force;
   out.overlap_ratio = c.overlap / std::min(req_i, req_j);
-  out.point = cp;
-  out.normal = c.normal;
   out.touching = 1;
-  return out;
+  if constexpr (std::is_same_v<Out, Detail>) {
+    out.normal_force = r.normal_force;
+    out.point = cp;
+    out.normal = c.normal;
+  }
 }
 
 void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
@@ -251,21 +256,41 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
   if (n == 0) return;
   const auto start = std::chrono::steady_clock::now();
   per_particle(p, b, threads, r_eq_, placed_);
-  results_.resize(n);
   const int ranges = n > 256 ? std::max(threads, 1) : 1;
   thread_tally_.assign(static_cast<std::size_t>(ranges), NarrowPhaseTally{});
-  // Each pair alone into its own result: any split gives the same numbers.
-  parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
-    const std::size_t lo = n * t / static_cast<std::size_t>(ranges), hi = n * (t + 1) / static_cast<std::size_t>(ranges);
-    evaluate_range(p, b, shapes, m, r_eq_.data(), placed_.data(), pairs_.data() + lo, hi - lo, history_dt,
-                   results_.data() + lo, thread_tally_[t]);
-  });
+  if (ranges == 1) {
+    // One window of pairs at a time, added while its results are in cache:
+    // the same order as below, so the same bits as with more threads.
+    constexpr std::size_t kWindow = 256;
+    Result window[kWindow];
+    for (std::size_t first = 0; first < n; first += kWindow) {
+      const std::size_t count = std::min(kWindow, n - first);
+      evaluate_range(p, b, shapes, m, r_eq_.data(), placed_.data(), pairs_.data() + first, count, history_dt, window,
+                     thread_tally_[0]);
+      apply(p, first, count, window, stats);
+    }
+  } else {
+    // Each pair alone into its own result: any split gives the same numbers.
+    results_.resize(n);
+    parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
+      const std::size_t lo = n * t / static_cast<std::size_t>(ranges),
+                        hi = n * (t + 1) / static_cast<std::size_t>(ranges);
+      evaluate_range(p, b, shapes, m, r_eq_.data(), placed_.data(), pairs_.data() + lo, hi - lo, history_dt,
+                     results_.data() + lo, thread_tally_[t]);
+    });
+    apply(p, 0, n, results_.data(), stats);
+  }
   for (const NarrowPhaseTally& t : thread_tally_) tally_.merge(t);
-  // Added in pair order.
-  for (std::size_t k = 0; k < n; ++k) {
-    const Result& r = results_[k];
+  tally_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void ShapePairForces::apply(Particles& p, std::size_t first, std::size_t count, const Result* results,
+                            StepStats& stats) {
+  for (std::size_t k = 0; k < count; ++k) {
+    const Result& r = results[k];
     if (!r.touching) continue;
-    const auto i = static_cast<std::size_t>(pairs_[k].key >> 32), j = static_cast<std::size_t>(pairs_[k].key & kLow);
+    const std::uint64_t key = pairs_[first + k].key;
+    const auto i = static_cast<std::size_t>(key >> 32), j = static_cast<std::size_t>(key & kLow);
     p.force[i] += r.force;
     p.torque[i] += r.torque_i;
     p.force[j] -= r.force;
@@ -274,21 +299,20 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
     ++tally_.contacts;
     stats.max_overlap_ratio = std::max(stats.max_overlap_ratio, r.overlap_ratio);
   }
-  tally_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 void ShapePairForces::census(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
                              const MaterialTable& m, std::vector<ContactRecord>& out) const {
   NarrowPhaseTally ignored;
   std::vector<Pair> copies = pairs_;
-  std::vector<Result> results(copies.size());
+  std::vector<Detail> results(copies.size());
   std::vector<double> r_eq;
   std::vector<PlacedSuperquadric> placed;
   per_particle(p, b, 1, r_eq, placed);
   evaluate_range(p, b, shapes, m, r_eq.data(), placed.data(), copies.data(), copies.size(), 0.0, results.data(),
                  ignored);
   for (std::size_t k = 0; k < copies.size(); ++k) {
-    const Result& r = results[k];
+    const Detail& r = results[k];
     if (!r.touching) continue;
     out.push_back({static_cast<std::int32_t>(copies[k].key >> 32), static_cast<std::int32_t>(copies[k].key & kLow),
                    r.point, r.normal, r.normal_force});

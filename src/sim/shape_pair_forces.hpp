@@ -98,33 +98,43 @@ class ShapePairForces {
     double length = 0;  // the contact's length scale, fixed when it began (below)
     std::uint8_t touching = 0;
   };
+  // One pair's contact as the step applies it (force on i, j gets -force).
   struct Result {
-    Vec3 force, torque_i, torque_j;  // on i (j gets -force)
-    double normal_force = 0, overlap_ratio = 0;
-    Vec3 point, normal;
+    Vec3 force, torque_i, torque_j;
+    double overlap_ratio = 0;
     std::uint8_t touching = 0;
+  };
+  // The same with what the census records.
+  struct Detail : Result {
+    double normal_force = 0;
+    Vec3 point, normal;
   };
   // Follow the neighbour list's last build: its shape pairs, with the
   // history of those that were there before.
   void follow(const NeighborList& nlist);
-  // The contacts of pairs[0 .. count-1] into results[0 .. count-1], each
-  // pair alone (its narrow phase on the SIMD lanes or not, then its law);
-  // null history_dt: forces only.
+  // The contacts of pairs[0 .. count-1] into results[0 .. count-1] (Result
+  // or Detail), each pair alone (its narrow phase on the SIMD lanes or not,
+  // then its law); null history_dt: forces only.
   // r_eq: every particle's volume-equivalent radius; placed: every
   // superquadric's placement, by particle.
+  template <class Out>
   static void evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
                              const MaterialTable& m, const double* r_eq, const PlacedSuperquadric* placed,
-                             Pair* pairs, std::size_t count, double history_dt, Result* results,
+                             Pair* pairs, std::size_t count, double history_dt, Out* results,
                              NarrowPhaseTally& tally);
-  // One pair's law from its narrow phase's contact c.
-  static Result finish(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                       const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c,
-                       double history_dt);
+  // One pair's law from its narrow phase's contact c, into out (Result or
+  // Detail); out.touching 0 and nothing else set when the pair does not touch.
+  template <class Out>
+  static void finish(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
+                     const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c,
+                     double history_dt, Out& out);
+  // Adds results[0 .. count-1], those of pairs_[first ..], to their particles, in pair order.
+  void apply(Particles& p, std::size_t first, std::size_t count, const Result* results, StepStats& stats);
 
   std::vector<Pair> pairs_;
   std::uint64_t builds_seen_ = ~std::uint64_t{0};
   bool remapped_ = false;  // pairs_ follow a renumbering the list has not been built for yet
-  std::vector<Result> results_;
+  std::vector<Result> results_;  // with more than one thread: every pair's, before they are added
   std::vector<double> r_eq_;
   std::vector<PlacedSuperquadric> placed_;
   std::vector<NarrowPhaseTally> thread_tally_;
