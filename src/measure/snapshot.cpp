@@ -47,7 +47,7 @@ Snapshot snapshot_of(const Simulation& sim, bool with_contacts) {
       }
       s.id.push_back(b.id[k]);
       s.species.push_back(b.species[k]);
-      s.radius.push_back(std::cbrt(3 * b.volume[k] / (4 * std::numbers::pi)));
+      s.radius.push_back(b.radius_eq[k]);
       s.mass.push_back(b.mass[k]);
       s.x.push_back(b.x[k]);
       s.v.push_back(b.v[k]);

@@ -31,7 +31,7 @@ void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<
                    continue;
                  }
                  const auto k = static_cast<std::size_t>(p.body[i]);
-                 r_eq[i] = std::cbrt(3 * b.volume[k] / (4 * std::numbers::pi));
+                 r_eq[i] = b.radius_eq[k];
                  placed[i] = place(b.superquadric[k], b.x[k], b.q[k]);
                }
              });

@@ -26,7 +26,7 @@ WallHit wall_hit(const WallPoseView& view, const Particles& p, const Bodies& b, 
   wall_side(view, normal, point, n, h.cp, wall_velocity);
   const Vec3 pp = view.identity ? particle_point : view.wall.to_world(particle_point);
   const auto k = static_cast<std::size_t>(p.body[i]);
-  const double r_eq = std::cbrt(3 * b.volume[k] / (4 * std::numbers::pi));
+  const double r_eq = b.radius_eq[k];
   h.lever = pp - p.x[i];
   ContactGeometry& g = h.g;
   g.normal = n;
@@ -164,7 +164,7 @@ void ShapeWallForces::compute(std::vector<Wall>& walls, const std::vector<std::s
           if (!claimed[s] && slot[s].touching[i]) slot[s].forget(i);
       }
       const auto k = static_cast<std::size_t>(p.body[i]);
-      const double r_eq = std::cbrt(3 * b.volume[k] / (4 * std::numbers::pi));
+      const double r_eq = b.radius_eq[k];
       for (int c = 0; c < n; ++c) {
         WallSlot& s = slot[slot_of[c]];
         if (!s.touching[i]) s.hist[i] = ContactHistory{};

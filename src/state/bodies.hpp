@@ -12,7 +12,9 @@
 // the quaternion, p = 2 q (0, L_body), as the NO_SQUISH integrator of Miller
 // et al. (2002) and LAMMPS's fix rigid/nve do (sim/rigid_body_verlet.hpp).
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <vector>
 
 #include "core/quaternion.hpp"
@@ -27,6 +29,7 @@ struct Bodies {
   std::vector<int> shape;         // the species' shape template (index into Simulation's shapes)
   std::vector<double> scale;      // lengths relative to the template (sizes by volume-equivalent diameter)
   std::vector<double> mass, volume;
+  std::vector<double> radius_eq;  // volume-equivalent radius (3 V / 4 pi)^(1/3), kept: a cube root per contact cost
   std::vector<Vec3> inertia;      // principal moments, body frame (kg m^2)
   std::vector<Vec3> x, v;         // centre of mass and its velocity
   std::vector<Quaternion> q;      // body -> world
@@ -55,6 +58,7 @@ struct Bodies {
     scale.push_back(scl);
     mass.push_back(m);
     volume.push_back(vol);
+    radius_eq.push_back(std::cbrt(3 * vol / (4 * std::numbers::pi)));
     inertia.push_back(principal);
     x.push_back(pos);
     v.push_back(vel);
@@ -74,7 +78,7 @@ struct Bodies {
   // f(array) for every per-body array: what compacting and renumbering move.
   template <class F>
   void each_array(F&& f) {
-    f(id); f(species); f(shape); f(scale); f(mass); f(volume); f(inertia); f(x); f(v); f(q); f(conj); f(omega);
+    f(id); f(species); f(shape); f(scale); f(mass); f(volume); f(radius_eq); f(inertia); f(x); f(v); f(q); f(conj); f(omega);
     f(force); f(torque); f(is_superquadric); f(superquadric);
   }
 
@@ -106,12 +110,14 @@ struct Bodies {
 
   void save(BinaryWriter& w) const {
     w.put_vector(id); w.put_vector(species); w.put_vector(shape); w.put_vector(scale); w.put_vector(mass); w.put_vector(volume);
+    w.put_vector(radius_eq);
     w.put_vector(inertia); w.put_vector(x); w.put_vector(v); w.put_vector(q); w.put_vector(conj);
     w.put_vector(omega); w.put_vector(force); w.put_vector(torque);
     w.put_vector(is_superquadric); w.put_vector(superquadric);
   }
   void load(BinaryReader& r) {
     r.get_vector(id); r.get_vector(species); r.get_vector(shape); r.get_vector(scale); r.get_vector(mass); r.get_vector(volume);
+    r.get_vector(radius_eq);
     r.get_vector(inertia); r.get_vector(x); r.get_vector(v); r.get_vector(q); r.get_vector(conj);
     r.get_vector(omega); r.get_vector(force); r.get_vector(torque);
     r.get_vector(is_superquadric); r.get_vector(superquadric);
