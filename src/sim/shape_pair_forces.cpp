@@ -8,6 +8,7 @@
 
 #include "contact/contact_law.hpp"
 #include "core/parallel.hpp"
+#include "sim/pair_kernel.hpp"
 
 namespace demix {
 namespace {
@@ -98,6 +99,20 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
   // Eight lanes' worth at a time, so that both of superquadric_contacts's
   // batches (pairs touching and apart at the last step) fill their lanes.
   constexpr std::size_t kBlock = 8 * kLanes;
+  // The touching contacts wait for their law, kStaged at a time, which then
+  // takes them kLanes at a time (as the sphere pairs' batch does).
+  constexpr std::size_t kStaged = 8 * kLanes;
+  Staged staged[kStaged];
+  std::size_t waiting = 0;
+  GroupLaws laws;
+  auto finish = [&](Pair& pair, const PairContact& c, Out& out) {
+    if (!stage(p, b, shapes, m, r_eq, pair, c, out, staged[waiting])) return;
+    staged[waiting++].out = &out;
+    if (waiting == kStaged) {
+      apply_laws<Out>(m, staged, waiting, history_dt, laws);
+      waiting = 0;
+    }
+  };
   PlacedSuperquadric lane_i[kBlock], lane_j[kBlock];
   PairWarmStart* lane_warm[kBlock];
   PairContact lane_contact[kBlock];
@@ -107,7 +122,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
     superquadric_contacts(lane_i, lane_j, lane_warm, filled, lane_contact);
     for (std::size_t l = 0; l < filled; ++l) {
       tally.add(lane_contact[l].counts);
-      finish(p, b, shapes, m, r_eq, pairs[lane_pair[l]], lane_contact[l], history_dt, results[lane_pair[l]]);
+      finish(pairs[lane_pair[l]], lane_contact[l], results[lane_pair[l]]);
     }
     filled = 0;
   };
@@ -125,7 +140,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
     for (std::size_t l = 0; l < spheres; ++l) {
       tally.add(sphere_contact[l].counts);
       const PairContact c = sphere_is_i[l] ? swapped(sphere_contact[l]) : sphere_contact[l];
-      finish(p, b, shapes, m, r_eq, pairs[sphere_pair[l]], c, history_dt, results[sphere_pair[l]]);
+      finish(pairs[sphere_pair[l]], c, results[sphere_pair[l]]);
     }
     spheres = 0;
   };
@@ -166,25 +181,24 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
         continue;
       }
     }
-    finish(p, b, shapes, m, r_eq, pair, c, history_dt, results[k]);
+    finish(pair, c, results[k]);
   }
   if (filled > 0) flush();
   if (spheres > 0) flush_spheres();
+  apply_laws<Out>(m, staged, waiting, history_dt, laws);
 }
 
 template <class Out>
-void ShapePairForces::finish(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                             const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c,
-                             double history_dt, Out& out) {
-  // Written in place: a returned struct, copied out with wide loads, waited
-  // for its narrow stores to land (store forwarding fails across sizes).
+bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
+                            const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c, Out& out,
+                            Staged& s) {
   out.touching = 0;
   const auto i = static_cast<std::size_t>(pair.key >> 32), j = static_cast<std::size_t>(pair.key & kLow);
   const double reach = p.radius[i] + p.radius[j];
   if (!c.touching) {
     if (pair.touching) pair.history = ContactHistory{};  // ended: forget its history
     pair.touching = 0;
-    return;
+    return false;
   }
   // The contact begins: its length scale, the centres' distance along the
   // normal at which the bodies would just touch (for spheres r_i + r_j).
@@ -196,6 +210,7 @@ void ShapePairForces::finish(const Particles& p, const Bodies& b, const std::vec
   const double kappa = pair.length * pair.warm.mu * c.gauge_slope;
   const int sp_i = p.species[i], sp_j = p.species[j];
   const PairParams& law = m.pair(sp_i, sp_j);
+  s.law = m.law_id(sp_i, sp_j);
   const Vec3 cp = c.point;
   const Vec3 ri = cp - p.x[i], rj = cp - p.x[j];
   const double req_i = r_eq[i], req_j = r_eq[j];
@@ -209,7 +224,7 @@ void ShapePairForces::finish(const Particles& p, const Bodies& b, const std::vec
     return p.shaped[k] ? rotate_inverse(b.q[static_cast<std::size_t>(p.body[k])], x - p.x[k]) : x - p.x[k];
   };
   const Vec3 wi = si ? c.point_i : c.point_j, wj = si ? c.point_j : c.point_i;
-  ContactGeometry g;
+  ContactGeometry& g = s.g;
   g.normal = c.normal;
   // The law's elastic force at this overlap is kappa times the one at delta
   // (Hertz: F ~ overlap^1.5; linear: F ~ overlap).
@@ -224,6 +239,7 @@ void ShapePairForces::finish(const Particles& p, const Bodies& b, const std::vec
   // law's own (along the normal) are off.
   g.arm_i = 0;
   g.arm_j = 0;
+  g.inertia_roll = 0;
   if (law.rolling == RollingLaw::Epsd) {
     // Ai et al. (2011)'s rolling inertia with each body's arm to its own
     // witness point (a sphere's radius, as the sphere path takes it).
@@ -233,18 +249,62 @@ void ShapePairForces::finish(const Particles& p, const Bodies& b, const std::vec
   }
   g.v_rel = (p.v[i] + cross(p.omega[i], ri)) - (p.v[j] + cross(p.omega[j], rj));
   g.omega_rel = p.omega[i] - p.omega[j];
-  const ContactResult r = evaluate_contact(law, g, pair.history, history_dt);
-  // The normal force at the midway point, the tangential at the contact point.
-  const Vec3 fn = c.normal * dot(r.force, c.normal), ft = r.force - fn;
-  out.force = r.force;
-  out.torque_i = r.torque_i + cross(c.midway - p.x[i], fn) + cross(ri, ft);
-  out.torque_j = r.torque_j - cross(c.midway - p.x[j], fn) - cross(rj, ft);
-  out.overlap_ratio = c.overlap / std::min(req_i, req_j);
-  out.touching = 1;
-  if constexpr (std::is_same_v<Out, Detail>) {
-    out.normal_force = r.normal_force;
-    out.point = cp;
-    out.normal = c.normal;
+  s.pair = &pair;
+  s.midway_i = c.midway - p.x[i];
+  s.midway_j = c.midway - p.x[j];
+  s.ri = ri;
+  s.rj = rj;
+  s.point = cp;
+  s.overlap_ratio = c.overlap / std::min(req_i, req_j);
+  return true;
+}
+
+template <class Out>
+void ShapePairForces::apply_laws(const MaterialTable& m, Staged* staged, std::size_t count, double history_dt,
+                                 GroupLaws& laws) {
+  // kLanes contacts at a time through the lanes' law (the same bits as one at
+  // a time: contact_law.hpp); a partial group repeats its last contact, whose
+  // copies' results are dropped.
+  for (std::size_t first = 0; first < count; first += kLanes) {
+    auto at = [&](std::size_t l) -> Staged& { return staged[std::min(first + l, count - 1)]; };
+    ContactGeometryT<Lanes> g;
+    g.normal = gather_lanes([&](std::size_t l) { return &at(l).g.normal; });
+    g.overlap = Lanes([&](auto l) { return at(l).g.overlap; });
+    g.r_eff = Lanes([&](auto l) { return at(l).g.r_eff; });
+    g.m_eff = Lanes([&](auto l) { return at(l).g.m_eff; });
+    g.arm_i = Lanes(0.0);
+    g.arm_j = Lanes(0.0);
+    g.inertia_roll = Lanes([&](auto l) { return at(l).g.inertia_roll; });
+    g.v_rel = gather_lanes([&](std::size_t l) { return &at(l).g.v_rel; });
+    g.omega_rel = gather_lanes([&](std::size_t l) { return &at(l).g.omega_rel; });
+    ContactHistoryT<Lanes> h;
+    h.tangential = gather_lanes([&](std::size_t l) { return &at(l).pair->history.tangential; });
+    h.rolling = gather_lanes([&](std::size_t l) { return &at(l).pair->history.rolling; });
+    const LawParams<Lanes>& law = laws.of(m, [&](std::size_t l) { return at(l).law; });
+    const ContactResultT<Lanes> r = evaluate_contact(law, g, h, history_dt);
+    const std::size_t n = std::min<std::size_t>(kLanes, count - first);
+    for (std::size_t l = 0; l < n; ++l) {
+      Staged& s = staged[first + l];
+      s.pair->history = {{h.tangential.x[l], h.tangential.y[l], h.tangential.z[l]},
+                         {h.rolling.x[l], h.rolling.y[l], h.rolling.z[l]}};
+      const Vec3 force{r.force.x[l], r.force.y[l], r.force.z[l]};
+      const Vec3 torque_i{r.torque_i.x[l], r.torque_i.y[l], r.torque_i.z[l]};
+      const Vec3 torque_j{r.torque_j.x[l], r.torque_j.y[l], r.torque_j.z[l]};
+      // The normal force at the midway point, the tangential at the contact point.
+      const Vec3& normal = s.g.normal;
+      const Vec3 fn = normal * dot(force, normal), ft = force - fn;
+      Out& out = *static_cast<Out*>(s.out);
+      out.force = force;
+      out.torque_i = torque_i + cross(s.midway_i, fn) + cross(s.ri, ft);
+      out.torque_j = torque_j - cross(s.midway_j, fn) - cross(s.rj, ft);
+      out.overlap_ratio = s.overlap_ratio;
+      out.touching = 1;
+      if constexpr (std::is_same_v<Out, Detail>) {
+        out.normal_force = r.normal_force[l];
+        out.point = s.point;
+        out.normal = normal;
+      }
+    }
   }
 }
 

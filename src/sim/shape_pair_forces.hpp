@@ -40,6 +40,7 @@
 #include "neighbor/neighbor_list.hpp"
 #include "shape/species_shape.hpp"
 #include "shape/superquadric_contact.hpp"
+#include "sim/pair_kernel.hpp"
 #include "sim/step_stats.hpp"
 #include "state/bodies.hpp"
 #include "state/particles.hpp"
@@ -122,12 +123,28 @@ class ShapePairForces {
                              const MaterialTable& m, const double* r_eq, const PlacedSuperquadric* placed,
                              Pair* pairs, std::size_t count, double history_dt, Out* results,
                              NarrowPhaseTally& tally);
-  // One pair's law from its narrow phase's contact c, into out (Result or
-  // Detail); out.touching 0 and nothing else set when the pair does not touch.
+  // A touching contact between its narrow phase and its law: the law's
+  // geometry, and what the torques need.
+  struct Staged {
+    ContactGeometry g;
+    Vec3 midway_i, midway_j;  // the midway point from i's and j's centres
+    Vec3 ri, rj;              // the contact point from i's and j's centres
+    Vec3 point;               // the contact point (the census's)
+    double overlap_ratio = 0;
+    Pair* pair = nullptr;
+    void* out = nullptr;      // its Result or Detail
+    int law = 0;              // MaterialTable::law_id
+  };
+  // One pair's contact from its narrow phase's c: false, with out.touching 0,
+  // when the pair does not touch; otherwise its law's input in s.
   template <class Out>
-  static void finish(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                     const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c,
-                     double history_dt, Out& out);
+  static bool stage(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
+                    const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c, Out& out,
+                    Staged& s);
+  // The law of staged[0 .. count-1], into their results and histories.
+  template <class Out>
+  static void apply_laws(const MaterialTable& m, Staged* staged, std::size_t count, double history_dt,
+                         GroupLaws& laws);
   // Adds results[0 .. count-1], those of pairs_[first ..], to their particles, in pair order.
   void apply(Particles& p, std::size_t first, std::size_t count, const Result* results, StepStats& stats);
 
