@@ -267,8 +267,12 @@ def main(demix, work):
 
     # Stopped at any moment, continued: the same results as runs never
     # stopped (each run's file rerun alone).
+    # Long enough that neither run can finish between the first reaching
+    # 0.1 s and the stop: at 0.6 s a run ran its last 0.5 s in about 0.2 s of
+    # wall time, and on a loaded machine, where the other run started late,
+    # one finished before the signal (and so left no checkpoint).
     with open(os.path.join(work, "long.toml"), "w") as f:
-        f.write(BED.replace("STAGE_TIME", "0.6"))
+        f.write(BED.replace("STAGE_TIME", "3.0"))
     long_camp = os.path.join(work, "long_campaign.toml")
     with open(long_camp, "w") as f:
         f.write(LONG)
