@@ -309,11 +309,12 @@ TEST(SuperquadricLanes, SphereLimitGivesTheSphereContact) {
 }
 
 // Pairs in steady relative motion (b moves and turns by the same small step
-// each call, as in a settled bed): from the second call on the lanes start
-// at the last solution moved on by its last change (PairWarmStart::drift).
-// On the third call that start needs fewer Newton iterations than the
-// second call's plain warm start (one for most pairs), and the contact is
-// the scalar solver's (started from the plain warm start) to its tolerances.
+// each call, as in a settled bed): after a fresh warm start the first call
+// starts from it (no change recorded yet), the second from the last solution
+// moved on by its last change (PairWarmStart::drift). That second call needs
+// fewer Newton iterations than the first (one for most pairs), and the
+// contact is the scalar solver's (started from the plain warm start) to its
+// tolerances.
 TEST(SuperquadricLanes, SteadyMotionConvergesFromThePredictedStart) {
   for (const double n : {4.55, 10.05}) {
     const int count = 400;

@@ -29,7 +29,8 @@ volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
 constexpr char kMagic[8] = {'D', 'E', 'M', 'I', 'X', 'C', 'K', '1'};
-constexpr std::uint32_t kFormat = 4;  // 2: the step of the last renumbering; 3: rigid bodies; 4: lane counts
+constexpr std::uint32_t kFormat = 5;  // 2: the step of the last renumbering; 3: rigid bodies; 4: lane counts;
+                                       // 5: bodies' radius_eq, the superquadric warm starts' drift
 
 struct PourState {
   double next_time = 0;

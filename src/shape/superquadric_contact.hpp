@@ -69,7 +69,9 @@ struct PairWarmStart {
   bool has_midway = false;  // a solution of the last call
   bool has_normal = false;  // a normal (a separating axis when the pair was apart)
   // The last call's change of the midway point and multiplier, when the pair
-  // touched at both of the last two calls (0 otherwise): the SIMD lanes start
+  // touched at both of the last two calls (0 otherwise: set so by the calls
+  // that find it apart, and by ShapePairForces when the bounding spheres are
+  // apart and no call is made): the SIMD lanes start
   // from midway_in_i + drift (superquadric_contacts). Floats: a prediction
   // needs no more, and the pair's record stays small.
   float drift[3] = {0, 0, 0};

@@ -198,6 +198,10 @@ bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vect
   if (!c.touching) {
     if (pair.touching) pair.history = ContactHistory{};  // ended: forget its history
     pair.touching = 0;
+    // No change to predict from: where the bounding spheres came apart the
+    // narrow phase did not run and left the last contact's drift, which a
+    // pair touching again would take for this step's.
+    pair.warm.drift[0] = pair.warm.drift[1] = pair.warm.drift[2] = pair.warm.mu_drift = 0;
     return false;
   }
   // The contact begins: its length scale, the centres' distance along the

@@ -29,8 +29,9 @@
 // Each pair keeps its tangential and rolling history and the narrow phase's
 // warm start, carried across rebuilds by pair key and across renumberings by
 // the slot map. The pairs are evaluated on all threads (each pair alone, into
-// its own result) and their forces added in pair order after: the same bits
-// for any thread count.
+// its own result; the law kLanes pairs at a time, a lane per pair) and their
+// forces added in pair order after; on one thread a window of 256 pairs at a
+// time, added in the same order: the same bits for any thread count.
 #include <cstdint>
 #include <vector>
 
@@ -115,7 +116,8 @@ class ShapePairForces {
   void follow(const NeighborList& nlist);
   // The contacts of pairs[0 .. count-1] into results[0 .. count-1] (Result
   // or Detail), each pair alone (its narrow phase on the SIMD lanes or not,
-  // then its law); null history_dt: forces only.
+  // then its law, on the lanes beside others but on its own lane); null
+  // history_dt: forces only.
   // r_eq: every particle's volume-equivalent radius; placed: every
   // superquadric's placement, by particle.
   template <class Out>
