@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -220,7 +221,8 @@ bool same_warm(const PairWarmStart& x, const PairWarmStart& y) {
          std::memcmp(&x.normal_in_i, &y.normal_in_i, sizeof(Vec3)) == 0 &&
          std::memcmp(&x.mu, &y.mu, sizeof(double)) == 0 && std::memcmp(&x.growth, &y.growth, sizeof(double)) == 0 &&
          x.has_midway == y.has_midway && x.has_normal == y.has_normal &&
-         std::memcmp(x.drift, y.drift, sizeof(x.drift)) == 0 && x.mu_drift == y.mu_drift;
+         std::memcmp(x.drift, y.drift, sizeof(x.drift)) == 0 && x.mu_drift == y.mu_drift &&
+         std::memcmp(x.axis_in_j, y.axis_in_j, sizeof(x.axis_in_j)) == 0 && x.apart_reach == y.apart_reach;
 }
 
 // The pairs of `all` (computed as one batch) again in reverse order, in
@@ -366,6 +368,96 @@ TEST(SuperquadricLanes, SteadyMotionConvergesFromThePredictedStart) {
     EXPECT_LT(predicted, 1.3) << n;
     RecordProperty("iterations_plain_n" + std::to_string(static_cast<int>(n * 100)), std::to_string(plain));
     RecordProperty("iterations_predicted_n" + std::to_string(static_cast<int>(n * 100)), std::to_string(predicted));
+  }
+}
+
+// Pairs proved apart on the lanes keep their proof while it still holds:
+// the next call skips the support evaluations (PairWarmStart::apart_reach)
+// where the bodies moved little, and whatever the motion (steps up to a
+// tenth of the size, turns up to 0.3 rad, so that many pairs come to touch)
+// a pair the kept proof calls apart is apart for the scalar solver from no
+// warm start, and every contact is the one the full test gives.
+TEST(SuperquadricLanes, AKeptSeparationProofHoldsOnlyWhileThePairIsApart) {
+  for (const double n : {2.0, 4.55, 10.05}) {
+    const int count = 1000;
+    WarmPairs w = warm_pairs(n, count, 41, -0.05, -0.001);  // apart by up to 5 %
+    std::vector<PairWarmStart> warm = w.warm;
+    on_lanes(w, warm);  // the lanes prove them apart and keep the proofs
+    int kept = 0;
+    for (const PairWarmStart& x : warm) kept += x.apart_reach > 0;
+    EXPECT_GT(kept, 0.9 * count) << n;
+    Rng rng(42);
+    for (const double size : {1e-6, 1e-3, 0.1}) {
+      WarmPairs moved = w;
+      for (int k = 0; k < count; ++k) {
+        moved.b[k].centre += random_unit(rng) * rng.uniform(0, size);
+        moved.b[k].rotation = to_matrix(from_axis_angle(random_unit(rng), 3 * size)) * moved.b[k].rotation;
+      }
+      std::vector<PairWarmStart> with_proof = warm, without = warm;
+      for (PairWarmStart& x : without) x.apart_reach = 0;
+      const std::vector<PairContact> fast = on_lanes(moved, with_proof), full = on_lanes(moved, without);
+      int skipped = 0;
+      for (int k = 0; k < count; ++k) {
+        ASSERT_EQ(fast[k].touching, full[k].touching) << n << " " << size << " " << k;
+        if (fast[k].touching || full[k].counts.evaluations == 0) continue;
+        if (fast[k].counts.evaluations == 0 && warm[k].apart_reach > 0) {
+          ++skipped;
+          EXPECT_FALSE(superquadric_contact(moved.a[k], moved.b[k], nullptr).touching) << n << " " << size << " " << k;
+          EXPECT_EQ(std::memcmp(&fast[k].normal, &full[k].normal, sizeof(Vec3)), 0) << n << " " << k;
+          EXPECT_LE(fast[k].growth, full[k].growth) << n << " " << k;  // a weaker lower bound
+          EXPECT_GE(fast[k].growth, 1.0) << n << " " << k;
+        }
+      }
+      if (size == 1e-6) EXPECT_GT(skipped, 0.9 * kept) << n;
+      RecordProperty("kept_proofs_n" + std::to_string(static_cast<int>(n * 100)) + "_step" +
+                         std::to_string(static_cast<int>(-std::log10(size))),
+                     skipped);
+    }
+  }
+}
+
+// The same for a superquadric and a sphere, whose support does not turn.
+TEST(SuperquadricLanes, AKeptSeparationProofFromASphereHoldsOnlyWhileApart) {
+  for (const double n : {2.0, 4.55, 10.05}) {
+    Rng rng(43);
+    const int count = 1000;
+    std::vector<Superquadric> shapes;
+    shapes.reserve(count);
+    std::vector<PlacedSuperquadric> a;
+    std::vector<PlacedSphere> b;
+    std::vector<PairWarmStart> warm;
+    for (int k = 0; k < count; ++k) {
+      shapes.push_back(make_superquadric({rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5)}, n));
+      a.push_back(place(shapes.back(), {0, 0, 0}, random_orientation(rng)));
+      warm.emplace_back();
+      b.push_back(warm_sphere(a.back(), rng, true, warm.back()));
+    }
+    auto contacts = [&](const std::vector<PlacedSphere>& spheres, std::vector<PairWarmStart>& ws) {
+      std::vector<PairWarmStart*> wp;
+      for (PairWarmStart& x : ws) wp.push_back(&x);
+      std::vector<PairContact> out(count);
+      superquadric_sphere_contacts(a.data(), spheres.data(), wp.data(), count, out.data());
+      return out;
+    };
+    contacts(b, warm);  // the apart ones proved so on the lanes, their proofs kept
+    int kept = 0, skipped = 0;
+    for (const PairWarmStart& x : warm) kept += x.apart_reach > 0;
+    EXPECT_GT(kept, 0.2 * count) << n;
+    for (const double size : {1e-6, 1e-2, 0.1}) {
+      std::vector<PlacedSphere> moved = b;
+      for (PlacedSphere& x : moved) x.centre += random_unit(rng) * rng.uniform(0, size);
+      std::vector<PairWarmStart> with_proof = warm, without = warm;
+      for (PairWarmStart& x : without) x.apart_reach = 0;
+      const std::vector<PairContact> fast = contacts(moved, with_proof), full = contacts(moved, without);
+      for (int k = 0; k < count; ++k) {
+        ASSERT_EQ(fast[k].touching, full[k].touching) << n << " " << size << " " << k;
+        if (fast[k].touching || fast[k].counts.evaluations != 0 || !(warm[k].apart_reach > 0)) continue;
+        ++skipped;
+        EXPECT_FALSE(superquadric_sphere_contact(a[k], moved[k], nullptr).touching) << n << " " << size << " " << k;
+        EXPECT_LE(fast[k].growth, full[k].growth) << n << " " << k;
+      }
+    }
+    EXPECT_GT(skipped, kept) << n;  // most proofs kept at the smallest step, some at the others
   }
 }
 

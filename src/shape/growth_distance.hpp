@@ -222,6 +222,7 @@ inline void apart_on_axis(const Mat3& rot, const Vec3& n, double hsum, double ga
     warm->has_normal = true;
     warm->growth = out.growth;
     warm->drift[0] = warm->drift[1] = warm->drift[2] = warm->mu_drift = 0;
+    warm->apart_reach = 0;  // the lanes' caller records its own proofs
   }
 }
 
@@ -256,6 +257,7 @@ inline void contact_at(const PlacedSuperquadric& a_world, const Vec3& b_centre, 
     for (int k = 0; k < 3; ++k) warm->drift[k] = static_cast<float>(d[k]);
     warm->mu_drift = continued ? static_cast<float>(mu - warm->mu) : 0.0f;
     warm->has_midway = warm->has_normal = true;
+    warm->apart_reach = 0;
     warm->midway_in_i = x;
     warm->normal_in_i = n;
     warm->mu = mu;

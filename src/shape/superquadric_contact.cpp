@@ -55,6 +55,53 @@ PairContact after_axis(const PlacedSuperquadric& i, const PlacedSphere& j, PairW
   return superquadric_sphere_contact(i, j, w);
 }
 
+// Whether the lanes' last separation proof of a pair apart at the last step
+// still holds at the bodies' new poses, without a support evaluation. The
+// proof was hsum <= gap on an axis n fixed in i's frame, hsum = h_i(-n) +
+// h_j(n); h_i(-n) has not changed, and h_j, the support function of a body
+// inside a ball of radius r_j about its centre, changes by at most r_j |du|
+// when its direction turns by du in j's frame. So
+//   h_i(-n) + h_j(n) <= hsum_0 + r_j |n_j - n_j0|
+// (n_j0 stored as floats: 1e-6 covers their rounding), and the pair is apart
+// when that reaches no further than this step's gap along n. A margin of 1e-9
+// of the reach keeps the answer the one the full test gives in its own
+// round-off; the contact is then the full test's (apart, the same axis), with
+// gap / reach as its lower bound on sigma*.
+bool still_apart(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& w, PairContact& out) {
+  if (!(w.apart_reach > 0)) return false;
+  const Vec3& n = w.normal_in_i;
+  const double gap = -dot(n, transpose_times(i.rotation, j.centre - i.centre));
+  const Vec3 n_world = i.rotation * n;
+  const Vec3 turned = transpose_times(j.rotation, n_world) - Vec3{w.axis_in_j[0], w.axis_in_j[1], w.axis_in_j[2]};
+  const double reach = w.apart_reach * (1 + 1e-9) + j.bounding_radius() * (norm(turned) + 1e-6);
+  if (!(reach <= gap)) return false;
+  out = PairContact{};
+  out.normal = n_world;
+  out.growth = gap / reach;
+  out.counts.on_lanes = true;
+  return true;
+}
+// A sphere's support function does not turn: only the gap moves.
+bool still_apart(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& w, PairContact& out) {
+  if (!(w.apart_reach > 0)) return false;
+  const Vec3& n = w.normal_in_i;
+  const double gap = -dot(n, transpose_times(i.rotation, j.centre - i.centre));
+  const double reach = w.apart_reach * (1 + 1e-9);
+  if (!(reach <= gap)) return false;
+  out = PairContact{};
+  out.normal = i.rotation * n;
+  out.growth = gap / reach;
+  out.counts.on_lanes = true;
+  return true;
+}
+// Records the lanes' proof for still_apart.
+void record_proof(const PlacedSuperquadric& i, const PlacedSuperquadric& j, double hsum, PairWarmStart& w) {
+  const Vec3 n_j = transpose_times(j.rotation, i.rotation * w.normal_in_i);
+  for (int k = 0; k < 3; ++k) w.axis_in_j[k] = static_cast<float>(n_j[k]);
+  w.apart_reach = hsum;
+}
+void record_proof(const PlacedSuperquadric&, const PlacedSphere&, double hsum, PairWarmStart& w) { w.apart_reach = hsum; }
+
 template <class B>
 void contacts_on_lanes(const PlacedSuperquadric* i, const B* j, PairWarmStart* const* warm, std::size_t count,
                        PairContact* out) {
@@ -97,6 +144,7 @@ void contacts_on_lanes(const PlacedSuperquadric* i, const B* j, PairWarmStart* c
         out[k].counts.evaluations = 2;
         out[k].counts.on_lanes = true;
         growth::apart_on_axis(i[k].rotation, apart.normal[l], hsum[l], gap[l], warm[k], out[k]);
+        record_proof(i[k], j[k], hsum[l], *warm[k]);
       } else {
         out[k] = after_axis(i[k], j[k], warm[k]);
         out[k].counts.evaluations += 2;
@@ -112,6 +160,7 @@ void contacts_on_lanes(const PlacedSuperquadric* i, const B* j, PairWarmStart* c
       continue;
     }
     const bool was_touching = warm[k]->has_midway && warm[k]->growth < 1;
+    if (!was_touching && still_apart(i[k], j[k], *warm[k], out[k])) continue;
     Batch& batch = was_touching ? touching : apart;
     batch.pair[batch.filled] = lane_pair(i[k], j[k], *warm[k]);
     batch.normal[batch.filled] = warm[k]->normal_in_i;

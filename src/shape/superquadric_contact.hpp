@@ -76,6 +76,12 @@ struct PairWarmStart {
   // needs no more, and the pair's record stays small.
   float drift[3] = {0, 0, 0};
   float mu_drift = 0;
+  // The last separation proof on the lanes (0: none since): its reach
+  // hsum = h_i(-n) + h_j(n) on normal_in_i, and that axis in j's frame.
+  // While j's centre stays far enough along the axis, the proof still holds
+  // without a support evaluation (superquadric_contacts: still_apart).
+  float axis_in_j[3] = {0, 0, 0};
+  double apart_reach = 0;
 };
 
 struct PairContact {
