@@ -161,6 +161,26 @@ PlacedSphere warm_sphere(const PlacedSuperquadric& a, Rng& rng, bool random_step
   return s;
 }
 
+// count superquadrics of random half-axes and exponent n, each with a
+// sphere from warm_sphere (a random step since its warm start).
+struct SpherePairs {
+  std::vector<Superquadric> shapes;
+  std::vector<PlacedSuperquadric> a;
+  std::vector<PlacedSphere> b;
+  std::vector<PairWarmStart> warm;
+};
+SpherePairs sphere_pairs(double n, int count, Rng& rng) {
+  SpherePairs w;
+  w.shapes.reserve(static_cast<std::size_t>(count));
+  for (int k = 0; k < count; ++k) {
+    w.shapes.push_back(make_superquadric({rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5)}, n));
+    w.a.push_back(place(w.shapes.back(), {0, 0, 0}, random_orientation(rng)));
+    w.warm.emplace_back();
+    w.b.push_back(warm_sphere(w.a.back(), rng, true, w.warm.back()));
+  }
+  return w;
+}
+
 // A superquadric with a sphere (superquadric_sphere_contacts): one step after
 // touching (overlap up to 8 %) or after being apart (gap up to 5 %), the
 // scalar solver's contact to its tolerances, or its result to the bit where
@@ -169,17 +189,10 @@ TEST(SuperquadricLanes, SuperquadricsWithSpheresOnTheLanes) {
   for (const double n : {2.0, 4.55, 10.05}) {
     Rng rng(25);
     const int count = 1000;
-    std::vector<Superquadric> shapes;
-    shapes.reserve(count);
-    std::vector<PlacedSuperquadric> a;
-    std::vector<PlacedSphere> b;
-    std::vector<PairWarmStart> warm;
-    for (int k = 0; k < count; ++k) {
-      shapes.push_back(make_superquadric({rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5)}, n));
-      a.push_back(place(shapes.back(), {0, 0, 0}, random_orientation(rng)));
-      warm.emplace_back();
-      b.push_back(warm_sphere(a.back(), rng, true, warm.back()));
-    }
+    SpherePairs pairs = sphere_pairs(n, count, rng);
+    const std::vector<PlacedSuperquadric>& a = pairs.a;
+    const std::vector<PlacedSphere>& b = pairs.b;
+    std::vector<PairWarmStart>& warm = pairs.warm;
     std::vector<PairWarmStart> lane_warm = warm, scalar_warm = warm;
     std::vector<PairWarmStart*> wp;
     for (PairWarmStart& x : lane_warm) wp.push_back(&x);
@@ -421,17 +434,10 @@ TEST(SuperquadricLanes, AKeptSeparationProofFromASphereHoldsOnlyWhileApart) {
   for (const double n : {2.0, 4.55, 10.05}) {
     Rng rng(43);
     const int count = 1000;
-    std::vector<Superquadric> shapes;
-    shapes.reserve(count);
-    std::vector<PlacedSuperquadric> a;
-    std::vector<PlacedSphere> b;
-    std::vector<PairWarmStart> warm;
-    for (int k = 0; k < count; ++k) {
-      shapes.push_back(make_superquadric({rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.5)}, n));
-      a.push_back(place(shapes.back(), {0, 0, 0}, random_orientation(rng)));
-      warm.emplace_back();
-      b.push_back(warm_sphere(a.back(), rng, true, warm.back()));
-    }
+    SpherePairs pairs = sphere_pairs(n, count, rng);
+    const std::vector<PlacedSuperquadric>& a = pairs.a;
+    const std::vector<PlacedSphere>& b = pairs.b;
+    std::vector<PairWarmStart>& warm = pairs.warm;
     auto contacts = [&](const std::vector<PlacedSphere>& spheres, std::vector<PairWarmStart>& ws) {
       std::vector<PairWarmStart*> wp;
       for (PairWarmStart& x : ws) wp.push_back(&x);

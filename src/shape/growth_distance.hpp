@@ -221,7 +221,7 @@ inline void apart_on_axis(const Mat3& rot, const Vec3& n, double hsum, double ga
     warm->normal_in_i = n;
     warm->has_normal = true;
     warm->growth = out.growth;
-    warm->drift[0] = warm->drift[1] = warm->drift[2] = warm->mu_drift = 0;
+    warm->forget_drift();
     warm->apart_reach = 0;  // the lanes' caller records its own proofs
   }
 }

@@ -67,26 +67,20 @@ PairContact after_axis(const PlacedSuperquadric& i, const PlacedSphere& j, PairW
 // of the reach keeps the answer the one the full test gives in its own
 // round-off; the contact is then the full test's (apart, the same axis), with
 // gap / reach as its lower bound on sigma*.
-bool still_apart(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& w, PairContact& out) {
-  if (!(w.apart_reach > 0)) return false;
-  const Vec3& n = w.normal_in_i;
-  const double gap = -dot(n, transpose_times(i.rotation, j.centre - i.centre));
-  const Vec3 n_world = i.rotation * n;
-  const Vec3 turned = transpose_times(j.rotation, n_world) - Vec3{w.axis_in_j[0], w.axis_in_j[1], w.axis_in_j[2]};
-  const double reach = w.apart_reach * (1 + 1e-9) + j.bounding_radius() * (norm(turned) + 1e-6);
-  if (!(reach <= gap)) return false;
-  out = PairContact{};
-  out.normal = n_world;
-  out.growth = gap / reach;
-  out.counts.on_lanes = true;
-  return true;
+// How far j's reach along the kept axis can have grown since the proof: as
+// it turned (a sphere's support does not turn).
+double turned_reach(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& w) {
+  const Vec3 n_j = transpose_times(j.rotation, i.rotation * w.normal_in_i);
+  return j.bounding_radius() * (norm(n_j - Vec3{w.axis_in_j[0], w.axis_in_j[1], w.axis_in_j[2]}) + 1e-6);
 }
-// A sphere's support function does not turn: only the gap moves.
-bool still_apart(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& w, PairContact& out) {
+double turned_reach(const PlacedSuperquadric&, const PlacedSphere&, const PairWarmStart&) { return 0; }
+
+template <class B>
+bool still_apart(const PlacedSuperquadric& i, const B& j, const PairWarmStart& w, PairContact& out) {
   if (!(w.apart_reach > 0)) return false;
   const Vec3& n = w.normal_in_i;
   const double gap = -dot(n, transpose_times(i.rotation, j.centre - i.centre));
-  const double reach = w.apart_reach * (1 + 1e-9);
+  const double reach = w.apart_reach * (1 + 1e-9) + turned_reach(i, j, w);
   if (!(reach <= gap)) return false;
   out = PairContact{};
   out.normal = i.rotation * n;

@@ -82,6 +82,8 @@ struct PairWarmStart {
   // without a support evaluation (superquadric_contacts: still_apart).
   float axis_in_j[3] = {0, 0, 0};
   double apart_reach = 0;
+
+  void forget_drift() { drift[0] = drift[1] = drift[2] = mu_drift = 0; }
 };
 
 struct PairContact {

@@ -8,7 +8,6 @@
 
 #include "contact/contact_law.hpp"
 #include "core/parallel.hpp"
-#include "sim/pair_kernel.hpp"
 
 namespace demix {
 namespace {
@@ -102,7 +101,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
   // The touching contacts wait for their law, kStaged at a time, which then
   // takes them kLanes at a time (as the sphere pairs' batch does).
   constexpr std::size_t kStaged = 8 * kLanes;
-  Staged staged[kStaged];
+  Staged<Out> staged[kStaged];
   std::size_t waiting = 0;
   GroupLaws laws;
   auto finish = [&](Pair& pair, const PairContact& c, Out& out) {
@@ -191,7 +190,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
 template <class Out>
 bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
                             const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c, Out& out,
-                            Staged& s) {
+                            Staged<Out>& s) {
   out.touching = 0;
   const auto i = static_cast<std::size_t>(pair.key >> 32), j = static_cast<std::size_t>(pair.key & kLow);
   const double reach = p.radius[i] + p.radius[j];
@@ -201,7 +200,7 @@ bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vect
     // No change to predict from: where the bounding spheres came apart the
     // narrow phase did not run and left the last contact's drift, which a
     // pair touching again would take for this step's.
-    pair.warm.drift[0] = pair.warm.drift[1] = pair.warm.drift[2] = pair.warm.mu_drift = 0;
+    pair.warm.forget_drift();
     return false;
   }
   // The contact begins: its length scale, the centres' distance along the
@@ -213,8 +212,8 @@ bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vect
   const double delta = (1 - c.growth) * pair.length;
   const double kappa = pair.length * pair.warm.mu * c.gauge_slope;
   const int sp_i = p.species[i], sp_j = p.species[j];
-  const PairParams& law = m.pair(sp_i, sp_j);
   s.law = m.law_id(sp_i, sp_j);
+  const PairParams& law = m.law(s.law);
   const Vec3 cp = c.point;
   const Vec3 ri = cp - p.x[i], rj = cp - p.x[j];
   const double req_i = r_eq[i], req_j = r_eq[j];
@@ -264,13 +263,13 @@ bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vect
 }
 
 template <class Out>
-void ShapePairForces::apply_laws(const MaterialTable& m, Staged* staged, std::size_t count, double history_dt,
+void ShapePairForces::apply_laws(const MaterialTable& m, Staged<Out>* staged, std::size_t count, double history_dt,
                                  GroupLaws& laws) {
   // kLanes contacts at a time through the lanes' law (the same bits as one at
   // a time: contact_law.hpp); a partial group repeats its last contact, whose
   // copies' results are dropped.
   for (std::size_t first = 0; first < count; first += kLanes) {
-    auto at = [&](std::size_t l) -> Staged& { return staged[std::min(first + l, count - 1)]; };
+    auto at = [&](std::size_t l) -> Staged<Out>& { return staged[std::min(first + l, count - 1)]; };
     ContactGeometryT<Lanes> g;
     g.normal = gather_lanes([&](std::size_t l) { return &at(l).g.normal; });
     g.overlap = Lanes([&](auto l) { return at(l).g.overlap; });
@@ -288,7 +287,7 @@ void ShapePairForces::apply_laws(const MaterialTable& m, Staged* staged, std::si
     const ContactResultT<Lanes> r = evaluate_contact(law, g, h, history_dt);
     const std::size_t n = std::min<std::size_t>(kLanes, count - first);
     for (std::size_t l = 0; l < n; ++l) {
-      Staged& s = staged[first + l];
+      Staged<Out>& s = staged[first + l];
       s.pair->history = {{h.tangential.x[l], h.tangential.y[l], h.tangential.z[l]},
                          {h.rolling.x[l], h.rolling.y[l], h.rolling.z[l]}};
       const Vec3 force{r.force.x[l], r.force.y[l], r.force.z[l]};
@@ -297,7 +296,7 @@ void ShapePairForces::apply_laws(const MaterialTable& m, Staged* staged, std::si
       // The normal force at the midway point, the tangential at the contact point.
       const Vec3& normal = s.g.normal;
       const Vec3 fn = normal * dot(force, normal), ft = force - fn;
-      Out& out = *static_cast<Out*>(s.out);
+      Out& out = *s.out;
       out.force = force;
       out.torque_i = torque_i + cross(s.midway_i, fn) + cross(s.ri, ft);
       out.torque_j = torque_j - cross(s.midway_j, fn) - cross(s.rj, ft);

@@ -127,6 +127,7 @@ class ShapePairForces {
                              NarrowPhaseTally& tally);
   // A touching contact between its narrow phase and its law: the law's
   // geometry, and what the torques need.
+  template <class Out>
   struct Staged {
     ContactGeometry g;
     Vec3 midway_i, midway_j;  // the midway point from i's and j's centres
@@ -134,7 +135,7 @@ class ShapePairForces {
     Vec3 point;               // the contact point (the census's)
     double overlap_ratio = 0;
     Pair* pair = nullptr;
-    void* out = nullptr;      // its Result or Detail
+    Out* out = nullptr;       // its Result or Detail
     int law = 0;              // MaterialTable::law_id
   };
   // One pair's contact from its narrow phase's c: false, with out.touching 0,
@@ -142,10 +143,10 @@ class ShapePairForces {
   template <class Out>
   static bool stage(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
                     const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c, Out& out,
-                    Staged& s);
+                    Staged<Out>& s);
   // The law of staged[0 .. count-1], into their results and histories.
   template <class Out>
-  static void apply_laws(const MaterialTable& m, Staged* staged, std::size_t count, double history_dt,
+  static void apply_laws(const MaterialTable& m, Staged<Out>* staged, std::size_t count, double history_dt,
                          GroupLaws& laws);
   // Adds results[0 .. count-1], those of pairs_[first ..], to their particles, in pair order.
   void apply(Particles& p, std::size_t first, std::size_t count, const Result* results, StepStats& stats);
