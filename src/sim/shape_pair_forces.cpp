@@ -25,6 +25,10 @@ void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<
   placed.resize(n);
   for_chunks(threads, n, chunk_count(threads, n, kThreadedScanFrom),
              [&](std::size_t, std::size_t from, std::size_t to) {
+               // Bodies of one shape share one copy of it: each body keeps its
+               // own, and the pairs' loops, which read a shape for every pair,
+               // then waited on as many cache lines as there are bodies.
+               const Superquadric* shared = nullptr;
                for (std::size_t i = from; i < to; ++i) {
                  if (!p.shaped[i]) {
                    r_eq[i] = p.radius[i];
@@ -32,7 +36,9 @@ void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<
                  }
                  const auto k = static_cast<std::size_t>(p.body[i]);
                  r_eq[i] = b.radius_eq[k];
-                 placed[i] = place(b.superquadric[k], b.x[k], b.q[k]);
+                 const Superquadric& own = b.superquadric[k];
+                 if (!shared || !same_shape(*shared, own)) shared = &own;
+                 placed[i] = place(*shared, b.x[k], b.q[k]);
                }
              });
 }
