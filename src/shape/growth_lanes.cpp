@@ -10,13 +10,30 @@ namespace {
 
 using V3 = Vec3T<Lanes>;
 
-// A gauge with its gradient and Hessian (symmetric, all nine entries kept).
+// A gauge with its gradient, and what its Hessian is made of: the Hessian
+// itself is needed only where another Newton step follows, and most calls
+// end at the first trial point (body types' hessian(), below, build it from
+// these with the same operations in the same order, so the same bits).
 struct GaugeLanes {
   Lanes value;
   V3 grad;
-  Lanes hess[3][3];
   LaneMask undefined;  // the gauge's point was the body's centre
+  // Superquadric: f = (p - 1) / N, the signed scaled gradient gs and the
+  // diagonal terms w2 (scaled_gauge). Sphere: f = 1 / (r |v|), gs = v / |v|.
+  Lanes f;
+  Lanes gs[3], w2[3];
 };
+
+// The Hessian of scaled_gauge's gauge, in the body frame: D (f (W2 - gs gs^T)) D.
+void scaled_hessian(const GaugeLanes& g, const V3& inv_axes, Lanes hess[3][3]) {
+  const Lanes ia[3] = {inv_axes.x, inv_axes.y, inv_axes.z};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      Lanes h = -g.f * g.gs[i] * g.gs[j];
+      if (i == j) h += g.f * g.w2[i];
+      hess[i][j] = h * ia[i] * ia[j];
+    }
+}
 
 // The equal-exponent gauge N_p(v) of shape/lp_norm.hpp at the scaled point
 // v = (x/a, y/b, z/c), then back to the body frame's coordinates (grad by
@@ -46,15 +63,10 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p) {
     // and 0 above (lp_norm takes a pow there: a term below 1e-300 of the sum).
     w2[i] = select(pw[i] > 0, g[i] * value * inv_av, select(p == 2, Lanes(1), Lanes(0)));
   }
-  const Lanes grad[3] = {select(v[0] < 0, -g[0], g[0]), select(v[1] < 0, -g[1], g[1]), select(v[2] < 0, -g[2], g[2])};
-  r.grad = {grad[0] * inv_axes.x, grad[1] * inv_axes.y, grad[2] * inv_axes.z};
-  const Lanes ia[3] = {inv_axes.x, inv_axes.y, inv_axes.z};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      Lanes h = -f * grad[i] * grad[j];
-      if (i == j) h += f * w2[i];
-      r.hess[i][j] = h * ia[i] * ia[j];
-    }
+  for (int i = 0; i < 3; ++i) r.gs[i] = select(v[i] < 0, -g[i], g[i]);
+  r.grad = {r.gs[0] * inv_axes.x, r.gs[1] * inv_axes.y, r.gs[2] * inv_axes.z};
+  r.f = f;
+  for (int i = 0; i < 3; ++i) r.w2[i] = w2[i];
   return r;
 }
 
@@ -92,6 +104,7 @@ struct LocalLanes {
     return a;
   }
   GaugeLanes gauge(const V3& x) const { return scaled_gauge(x, inv_axes, p); }
+  void hessian(const GaugeLanes& g, Lanes hess[3][3]) const { scaled_hessian(g, inv_axes, hess); }
   Lanes support(const V3& u) const { return support_lanes(u, half_axes, q); }
 };
 
@@ -119,20 +132,23 @@ struct PlacedLanes {
     return y;
   }
   // The gauge at the a-frame point x: into b's body frame, then the gradient
-  // and Hessian back (R g, R H R^T).
+  // back (R g); the Hessian's parts stay in b's frame.
   GaugeLanes gauge(const V3& x) const {
-    const GaugeLanes body = scaled_gauge(to_body(x - centre), inv_axes, p);
-    GaugeLanes r;
-    r.value = body.value;
-    r.undefined = body.undefined;
-    for (int i = 0; i < 3; ++i) r.grad[i] = rot[i][0] * body.grad.x + rot[i][1] * body.grad.y + rot[i][2] * body.grad.z;
+    GaugeLanes r = scaled_gauge(to_body(x - centre), inv_axes, p);
+    const V3 body = r.grad;
+    for (int i = 0; i < 3; ++i) r.grad[i] = rot[i][0] * body.x + rot[i][1] * body.y + rot[i][2] * body.z;
+    return r;
+  }
+  // The Hessian in a's frame, R H R^T.
+  void hessian(const GaugeLanes& g, Lanes hess[3][3]) const {
+    Lanes body[3][3];
+    scaled_hessian(g, inv_axes, body);
     Lanes rh[3][3];  // R H
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
-        rh[i][j] = rot[i][0] * body.hess[0][j] + rot[i][1] * body.hess[1][j] + rot[i][2] * body.hess[2][j];
+        rh[i][j] = rot[i][0] * body[0][j] + rot[i][1] * body[1][j] + rot[i][2] * body[2][j];
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) r.hess[i][j] = rh[i][0] * rot[j][0] + rh[i][1] * rot[j][1] + rh[i][2] * rot[j][2];
-    return r;
+      for (int j = 0; j < 3; ++j) hess[i][j] = rh[i][0] * rot[j][0] + rh[i][1] * rot[j][1] + rh[i][2] * rot[j][2];
   }
   Lanes support(const V3& u) const { return support_lanes(to_body(u), half_axes, q); }
 };
@@ -155,10 +171,16 @@ struct SphereLanes {
     const V3 u = v / select(r.undefined, Lanes(1), len);
     r.value = len / radius;
     r.grad = u / radius;
-    const Lanes f = 1 / (radius * len);
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) r.hess[i][j] = ((i == j ? Lanes(1) : Lanes(0)) - u[i] * u[j]) * f;
+    r.f = 1 / (radius * len);
+    for (int i = 0; i < 3; ++i) {
+      r.gs[i] = u[i];
+      r.w2[i] = Lanes(0);  // unused by a sphere
+    }
     return r;
+  }
+  void hessian(const GaugeLanes& g, Lanes hess[3][3]) const {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) hess[i][j] = ((i == j ? Lanes(1) : Lanes(0)) - g.gs[i] * g.gs[j]) * g.f;
   }
   Lanes support(const V3& u) const { return radius * norm_lanes(u); }
 };
@@ -254,13 +276,16 @@ void solve_impl(const LanePair* pairs, int count, LaneSolution* out) {
     failed = failed || (active && stdx::max(s.a.value, s.b.value) > 1);
     active = active && !failed;
     iterations += select(active, Lanes(1), Lanes(0));
+    Lanes hess_a[3][3], hess_b[3][3];
+    a.hessian(s.a, hess_a);
+    b.hessian(s.b, hess_b);
     // Weighted residual and Jacobian, as newton() builds them.
     const Lanes sg = s.mu * norm_lanes(s.a.grad) + (1 - s.mu) * norm_lanes(s.b.grad);
     const Lanes gmax = stdx::max(s.a.value, s.b.value);
     const Lanes inv_sg = 1 / sg, inv_gmax = 1 / gmax;
     Lanes jac[4][4], f[4];
     for (int i = 0; i < 3; ++i) {
-      for (int j = 0; j < 3; ++j) jac[i][j] = (s.a.hess[i][j] * s.mu + s.b.hess[i][j] * (1 - s.mu)) * length * inv_sg;
+      for (int j = 0; j < 3; ++j) jac[i][j] = (hess_a[i][j] * s.mu + hess_b[i][j] * (1 - s.mu)) * length * inv_sg;
       const Lanes d = s.a.grad[i] - s.b.grad[i];
       jac[i][3] = d * inv_sg;
       jac[3][i] = d * length * inv_gmax;
@@ -308,11 +333,14 @@ void solve_impl(const LanePair* pairs, int count, LaneSolution* out) {
     s.b.value = select(accepted, trial.b.value, s.b.value);
     s.a.grad = select(accepted, trial.a.grad, s.a.grad);
     s.b.grad = select(accepted, trial.b.grad, s.b.grad);
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) {
-        s.a.hess[i][j] = select(accepted, trial.a.hess[i][j], s.a.hess[i][j]);
-        s.b.hess[i][j] = select(accepted, trial.b.hess[i][j], s.b.hess[i][j]);
-      }
+    s.a.f = select(accepted, trial.a.f, s.a.f);
+    s.b.f = select(accepted, trial.b.f, s.b.f);
+    for (int i = 0; i < 3; ++i) {
+      s.a.gs[i] = select(accepted, trial.a.gs[i], s.a.gs[i]);
+      s.b.gs[i] = select(accepted, trial.b.gs[i], s.b.gs[i]);
+      s.a.w2[i] = select(accepted, trial.a.w2[i], s.a.w2[i]);
+      s.b.w2[i] = select(accepted, trial.b.w2[i], s.b.w2[i]);
+    }
     s.merit = select(accepted, trial.merit, s.merit);
     s.converged = (accepted && trial.converged) || (!accepted && s.converged);
     active = active && accepted && !s.converged;
