@@ -243,6 +243,50 @@ TEST(SuperquadricWall, BlockyParticlesMatchBruteForce) {
   }
 }
 
+// Blocky particles reaching a triangle past its edges and corners: the
+// smallest gauge over the three edges (dense samples, then golden
+// refinement) decides whether they touch and gives the contact point's
+// gauge. The edges' searches stop early where a bound proves they stay
+// above the best found or above 1 (min_on_segment); poses are drawn so that
+// the smallest gauge falls on both sides of 1 and often on a second or third
+// edge, so that a wrong bound loses contacts or picks the wrong edge.
+TEST(SuperquadricWall, BlockyParticlesPastATrianglesEdgesMatchBruteForce) {
+  Rng rng(11);
+  const Vec3 a{0, 0, 0}, b{1.2, 0, 0}, c{0.3, 1.0, 0};
+  const Vec3 v[3] = {a, b, c};
+  int touching = 0, apart = 0, later_edge = 0;
+  for (const double n : {2.5, 4.55, 10.05}) {
+    const Superquadric s = make_superquadric({0.3, 0.25, 0.2}, n);
+    for (int k = 0; k < 400; ++k) {
+      const Quaternion q = random_orientation(rng);
+      // A centre beyond an edge or a corner, about a size away from it.
+      const Vec3 x{rng.uniform(-0.5, 1.7), rng.uniform(-0.5, 1.4), rng.uniform(-0.25, 0.25)};
+      const PlacedSuperquadric p = place(s, x, q);
+      const SurfaceContact got = superquadric_triangle_contact(p, a, b, c);
+      double sigma = 1e300;
+      int best_edge = -1;
+      for (int e = 0; e < 3; ++e) {
+        const double g = curve_min_gauge(p, [&](double t) { return v[e] + (v[(e + 1) % 3] - v[e]) * t; }, 0, 1);
+        if (g < sigma) sigma = g, best_edge = e;
+      }
+      if (got.touching && got.feature == 0) continue;  // the face's plane solution
+      if (std::fabs(sigma - 1) < 1e-7) continue;       // too near to call
+      ASSERT_EQ(got.touching, sigma < 1) << "n " << n << " pose " << k << " sigma " << sigma;
+      if (!got.touching) {
+        ++apart;
+        continue;
+      }
+      ++touching;
+      later_edge += best_edge > 0;
+      EXPECT_NEAR(p.gauge_value(got.point), sigma, 1e-11) << "n " << n << " pose " << k;
+      EXPECT_NEAR(p.gauge_value(got.particle_point), 1, 1e-11);
+    }
+  }
+  EXPECT_GT(touching, 200);
+  EXPECT_GT(apart, 200);
+  EXPECT_GT(later_edge, 100);
+}
+
 // Two poses (found by a search over random ones) where the deepest corner
 // into a concave wall is reached only from the start turned one way, and
 // only from the start turned the other way.

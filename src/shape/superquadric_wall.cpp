@@ -88,7 +88,16 @@ struct GaugeMinimum {
 // The smallest gauge on the segment y0 + t e, t in [0, 1]: g is convex along
 // it, so its derivative D(t) = grad g . e is non-decreasing; Newton on D kept
 // inside a bracket that bisection shrinks when Newton would leave it.
-GaugeMinimum min_on_segment(const PlacedSuperquadric& s, const Vec3& y0, const Vec3& y1, NarrowPhaseCounts& counts) {
+// A search that cannot find less than `limit` stops early (sigma left at
+// 1e300): g lies above its tangents at the bracket's ends, so its minimum is
+// no less than where they cross. Most edges a blocky particle's searches
+// reach in a meshed drum stay above 1 (study 002's quick shape drum: 3.8
+// million searches, 6.7 Newton steps each, a fifth of its time), and the
+// bound says so after the ends or a few steps. The margin of 1e-9 covers the
+// round-off of a convex function's computed values and slopes; a search that
+// goes on ends where it did, so the contacts are the same.
+GaugeMinimum min_on_segment(const PlacedSuperquadric& s, const Vec3& y0, const Vec3& y1, double limit,
+                            NarrowPhaseCounts& counts) {
   const Vec3 e = y1 - y0;
   auto at = [&](double t, double& d, double& dd) {
     const WorldGauge g = s.gauge_at(y0 + e * t);
@@ -102,9 +111,17 @@ GaugeMinimum min_on_segment(const PlacedSuperquadric& s, const Vec3& y0, const V
   if (d0 >= 0) return {g0.value, y0, 0};
   const WorldGauge g1 = at(1, d1, dd1);
   if (d1 <= 0) return {g1.value, y1, 1};
+  // The tangents at the bracket's ends: value, slope, place.
+  double g_lo = g0.value, s_lo = d0, g_hi = g1.value, s_hi = d1;
+  double lo = 0, hi = 1;
+  auto bound_clears = [&] {
+    const double cross = (g_hi - s_hi * hi - g_lo + s_lo * lo) / (s_lo - s_hi);
+    return g_lo + s_lo * (cross - lo) > limit * (1 + 1e-9);
+  };
+  if (bound_clears()) return {};
   // Near the minimum g is flat to round-off over |t - t*| ~ 1e-8, so the
   // answer is the root of D, not the smallest value seen.
-  double lo = 0, hi = 1, t = d0 / (d0 - d1);
+  double t = d0 / (d0 - d1);
   GaugeMinimum at_t;
   SafeNewton newton;
   for (int it = 0; it < kMaxLineIterations; ++it) {
@@ -114,7 +131,16 @@ GaugeMinimum min_on_segment(const PlacedSuperquadric& s, const Vec3& y0, const V
     at_t = {g.value, y0 + e * t, t};
     if (std::fabs(d) <= 1e-13 * norm(g.grad) * norm(e) || hi - lo < 1e-15) break;
     if (it + 1 == kMaxLineIterations) counts.converged = false;
-    (d < 0 ? lo : hi) = t;
+    if (d < 0) {
+      lo = t;
+      g_lo = g.value;
+      s_lo = d;
+    } else {
+      hi = t;
+      g_hi = g.value;
+      s_hi = d;
+    }
+    if (bound_clears()) return {};
     t = newton.next(t, d, dd, lo, hi);
   }
   return at_t;
@@ -294,7 +320,7 @@ SurfaceContact superquadric_rectangle_contact(const PlacedSuperquadric& s, const
   GaugeMinimum best;
   for (int k = 0; k < 4; ++k) {
     if (segment_gauge_at_least(s, corner[k], corner[(k + 1) % 4], std::min(best.sigma, 1.0), out.counts)) continue;
-    const GaugeMinimum g = min_on_segment(s, corner[k], corner[(k + 1) % 4], out.counts);
+    const GaugeMinimum g = min_on_segment(s, corner[k], corner[(k + 1) % 4], std::min(best.sigma, 1.0), out.counts);
     if (g.sigma < best.sigma) best = g;
   }
   return from_gauge_minimum(s, best, 1, out);
@@ -436,7 +462,7 @@ SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const 
   int feature = 0;
   for (int k = 0; k < 3; ++k) {
     if (segment_gauge_at_least(s, v[k], v[(k + 1) % 3], std::min(best.sigma, 1.0), out.counts)) continue;
-    const GaugeMinimum g = min_on_segment(s, v[k], v[(k + 1) % 3], out.counts);
+    const GaugeMinimum g = min_on_segment(s, v[k], v[(k + 1) % 3], std::min(best.sigma, 1.0), out.counts);
     if (g.sigma < best.sigma) {
       best = g;
       feature = g.t <= 0 ? 4 + k : (g.t >= 1 ? 4 + (k + 1) % 3 : 1 + k);
