@@ -104,6 +104,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
   // Eight lanes' worth at a time, so that both of superquadric_contacts's
   // batches (pairs touching and apart at the last step) fill their lanes.
   constexpr std::size_t kBlock = 8 * kLanes;
+  constexpr std::size_t kAhead = 8;
   // The touching contacts wait for their law, kStaged at a time, which then
   // takes them kLanes at a time (as the sphere pairs' batch does).
   constexpr std::size_t kStaged = 8 * kLanes;
@@ -151,6 +152,19 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
   };
   for (std::size_t k = 0; k < count; ++k) {
     Pair& pair = pairs[k];
+    // The pairs' records (about 180 bytes each, tens of thousands per step)
+    // and the second members' placements are not in cache when their turn
+    // comes, and the batches' work between two pairs hides the stream from
+    // the hardware's prefetcher: asked for a few pairs ahead, the settled
+    // superquadric bed's pairs took 5 % less time (6 to 14 % in a slow hour).
+    if (k + kAhead < count) {
+      const char* ahead = reinterpret_cast<const char*>(&pairs[k + kAhead]);
+      for (std::size_t b = 0; b < sizeof(Pair); b += 64) __builtin_prefetch(ahead + b);
+      const auto jn = static_cast<std::size_t>(pairs[k + kAhead / 2].key & kLow);
+      __builtin_prefetch(&p.x[jn]);
+      __builtin_prefetch(&placed[jn]);
+      __builtin_prefetch(reinterpret_cast<const char*>(&placed[jn]) + 64);
+    }
     const auto i = static_cast<std::size_t>(pair.key >> 32), j = static_cast<std::size_t>(pair.key & kLow);
     const double reach = p.radius[i] + p.radius[j];  // bounding spheres
     PairContact c;
