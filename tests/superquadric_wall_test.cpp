@@ -259,7 +259,8 @@ TEST(SuperquadricWall, BlockyParticlesPastATrianglesEdgesMatchBruteForce) {
     const Superquadric s = make_superquadric({0.3, 0.25, 0.2}, n);
     for (int k = 0; k < 400; ++k) {
       const Quaternion q = random_orientation(rng);
-      // A centre beyond an edge or a corner, about a size away from it.
+      // A centre anywhere near the triangle: over its face (face contacts,
+      // skipped below, or apart at the plane) or beyond an edge or a corner.
       const Vec3 x{rng.uniform(-0.5, 1.7), rng.uniform(-0.5, 1.4), rng.uniform(-0.25, 0.25)};
       const PlacedSuperquadric p = place(s, x, q);
       const SurfaceContact got = superquadric_triangle_contact(p, a, b, c);
@@ -383,7 +384,14 @@ TEST(SuperquadricWall, DrumEdgesThatReachedTheCapConverge) {
     if (dot(away, k.centre - mid) > 0) away = -away;
     const SurfaceContact c = superquadric_triangle_contact(p, k.y0, k.y1, mid + away * 0.01);
     EXPECT_TRUE(c.counts.converged) << "edge from " << k.y0.x << " " << k.y0.y << " " << k.y0.z;
-    EXPECT_LE(c.counts.iterations, 30);  // its edges together; measured 7 or 8
+    EXPECT_LE(c.counts.iterations, 30);  // its edges together; measured 4 or 5 (7 or 8 before the tangents' bound)
+    // The edge's full search, which the bound now ends early: the one that
+    // reached the cap of 60 before the bisections.
+    NarrowPhaseCounts full;
+    superquadric_segment_minimum(p, k.y0, k.y1, full);
+    EXPECT_TRUE(full.converged);
+    EXPECT_GE(full.iterations, 5);  // the search ran its course (measured 7 or 8)
+    EXPECT_LE(full.iterations, 30);
   }
 }
 

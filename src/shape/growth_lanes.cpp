@@ -37,7 +37,7 @@ void scaled_hessian(const GaugeLanes& g, const V3& inv_axes, Lanes hess[3][3]) {
 
 // The equal-exponent gauge N_p(v) of shape/lp_norm.hpp at the scaled point
 // v = (x/a, y/b, z/c), then back to the body frame's coordinates (grad by
-// D, Hessian D H D, D = diag(1/a, 1/b, 1/c)). The same formulas as
+// D = diag(1/a, 1/b, 1/c); the Hessian's parts for scaled_hessian). The same formulas as
 // lp_norm<3>: the components divided by the largest before the powers, the
 // derivatives from the powers without more of them.
 GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p) {

@@ -31,14 +31,9 @@ struct Superquadric {
   double q1 = 2, q2 = 2;    // dual exponents n / (n - 1) of the support function
   bool equal_exponents = true;
   double bounding_radius = 1;
+  // Every field equal, the derived ones included: either may stand for the other.
+  friend bool operator==(const Superquadric&, const Superquadric&) = default;
 };
-
-// Every field equal, the derived ones included: either may stand for the other.
-inline bool same_shape(const Superquadric& s, const Superquadric& t) {
-  return s.half_axes == t.half_axes && s.n1 == t.n1 && s.n2 == t.n2 && s.inv_half_axes == t.inv_half_axes &&
-         s.q1 == t.q1 && s.q2 == t.q2 && s.equal_exponents == t.equal_exponents &&
-         s.bounding_radius == t.bounding_radius;
-}
 
 inline constexpr double kSuperquadricMinExponent = 2;
 inline constexpr double kSuperquadricMaxExponent = 20;

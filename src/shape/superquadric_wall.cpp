@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "shape/growth_distance.hpp"
@@ -469,6 +470,11 @@ SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const 
     }
   }
   return from_gauge_minimum(s, best, feature, out);
+}
+
+double superquadric_segment_minimum(const PlacedSuperquadric& s, const Vec3& y0, const Vec3& y1,
+                                    NarrowPhaseCounts& counts) {
+  return min_on_segment(s, y0, y1, std::numeric_limits<double>::infinity(), counts).sigma;
 }
 
 }  // namespace demix

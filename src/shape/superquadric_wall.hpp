@@ -76,5 +76,9 @@ SurfaceContact superquadric_cone_contact(const PlacedSuperquadric& s, const Vec3
 // vertex, reported in `feature` so that a mesh can resolve contacts by
 // feature as walls/mesh_surface.hpp does for spheres.
 SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const Vec3& a, const Vec3& b, const Vec3& c);
+// The smallest gauge on the segment y0 y1 by the edges' full search (no
+// early stop): its value, and the search's counts (tests of its iteration).
+double superquadric_segment_minimum(const PlacedSuperquadric& s, const Vec3& y0, const Vec3& y1,
+                                    NarrowPhaseCounts& counts);
 
 }  // namespace demix

@@ -37,7 +37,7 @@ void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<
                  const auto k = static_cast<std::size_t>(p.body[i]);
                  r_eq[i] = b.radius_eq[k];
                  const Superquadric& own = b.superquadric[k];
-                 if (!shared || !same_shape(*shared, own)) shared = &own;
+                 if (!shared || !(*shared == own)) shared = &own;
                  placed[i] = place(*shared, b.x[k], b.q[k]);
                }
              });
@@ -159,11 +159,12 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
     // superquadric bed's pairs took 5 % less time (6 to 14 % in a slow hour).
     if (k + kAhead < count) {
       const char* ahead = reinterpret_cast<const char*>(&pairs[k + kAhead]);
-      for (std::size_t b = 0; b < sizeof(Pair); b += 64) __builtin_prefetch(ahead + b);
+      for (std::size_t off = 0; off < sizeof(Pair); off += 64) __builtin_prefetch(ahead + off);
       const auto jn = static_cast<std::size_t>(pairs[k + kAhead / 2].key & kLow);
       __builtin_prefetch(&p.x[jn]);
-      __builtin_prefetch(&placed[jn]);
-      __builtin_prefetch(reinterpret_cast<const char*>(&placed[jn]) + 64);
+      const char* place_j = reinterpret_cast<const char*>(&placed[jn]);
+      for (std::size_t off = 0; off < sizeof(PlacedSuperquadric); off += 64) __builtin_prefetch(place_j + off);
+      __builtin_prefetch(place_j + sizeof(PlacedSuperquadric) - 1);
     }
     const auto i = static_cast<std::size_t>(pair.key >> 32), j = static_cast<std::size_t>(pair.key & kLow);
     const double reach = p.radius[i] + p.radius[j];  // bounding spheres
