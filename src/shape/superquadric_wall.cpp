@@ -169,6 +169,15 @@ bool segment_gauge_at_least(const PlacedSuperquadric& s, const Vec3& y0, const V
   return d >= limit * s.support_about_centre(w / d);
 }
 
+// The smallest gauge on the edge y0 y1 where it can be below `limit`, the
+// best edge so far or 1 (sigma left at 1e300 otherwise): the bound without
+// powers first, then the search with its own.
+GaugeMinimum edge_minimum(const PlacedSuperquadric& s, const Vec3& y0, const Vec3& y1, double limit,
+                          NarrowPhaseCounts& counts) {
+  if (segment_gauge_at_least(s, y0, y1, limit, counts)) return {};
+  return min_on_segment(s, y0, y1, limit, counts);
+}
+
 // The smallest gauge on the circle centre + r (cos t u + sin t v): sampled,
 // then a bracketed Newton iteration on dg/dt around the best sample.
 GaugeMinimum min_on_circle(const PlacedSuperquadric& s, const Vec3& centre, const Vec3& u, const Vec3& v, double r,
@@ -320,8 +329,7 @@ SurfaceContact superquadric_rectangle_contact(const PlacedSuperquadric& s, const
                           centre + u * half_u + v * half_v, centre - u * half_u + v * half_v};
   GaugeMinimum best;
   for (int k = 0; k < 4; ++k) {
-    if (segment_gauge_at_least(s, corner[k], corner[(k + 1) % 4], std::min(best.sigma, 1.0), out.counts)) continue;
-    const GaugeMinimum g = min_on_segment(s, corner[k], corner[(k + 1) % 4], std::min(best.sigma, 1.0), out.counts);
+    const GaugeMinimum g = edge_minimum(s, corner[k], corner[(k + 1) % 4], std::min(best.sigma, 1.0), out.counts);
     if (g.sigma < best.sigma) best = g;
   }
   return from_gauge_minimum(s, best, 1, out);
@@ -462,8 +470,7 @@ SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const 
   GaugeMinimum best;
   int feature = 0;
   for (int k = 0; k < 3; ++k) {
-    if (segment_gauge_at_least(s, v[k], v[(k + 1) % 3], std::min(best.sigma, 1.0), out.counts)) continue;
-    const GaugeMinimum g = min_on_segment(s, v[k], v[(k + 1) % 3], std::min(best.sigma, 1.0), out.counts);
+    const GaugeMinimum g = edge_minimum(s, v[k], v[(k + 1) % 3], std::min(best.sigma, 1.0), out.counts);
     if (g.sigma < best.sigma) {
       best = g;
       feature = g.t <= 0 ? 4 + k : (g.t >= 1 ? 4 + (k + 1) % 3 : 1 + k);

@@ -37,7 +37,7 @@ void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<
                  const auto k = static_cast<std::size_t>(p.body[i]);
                  r_eq[i] = b.radius_eq[k];
                  const Superquadric& own = b.superquadric[k];
-                 if (!shared || !(*shared == own)) shared = &own;
+                 if (!shared || *shared != own) shared = &own;
                  placed[i] = place(*shared, b.x[k], b.q[k]);
                }
              });
