@@ -29,14 +29,28 @@ Vec3 predicted_midway(const PairWarmStart& w) {
 }
 double predicted_mu(const PairWarmStart& w) { return std::clamp(w.mu + double(w.mu_drift), 1e-9, 1 - 1e-9); }
 
-// The lanes' description of the pair (i, j) with j seen in i's frame.
-growth::LanePair lane_pair(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& w) {
-  const PlacedSuperquadric b = in_frame_of(i, j);
-  return {i.shape, j.shape, 0.0, b.centre, b.rotation, predicted_midway(w), predicted_mu(w)};
+// The lanes' description of the pair (i, j) with j seen in i's frame (the
+// numbers of in_frame_of), written field by field into its batch's slot: a
+// LanePair built whole and then copied made the copy's wide loads wait for
+// the narrow stores that had just built it (a store-forwarding stall).
+void fill_lane_pair(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& w,
+                    growth::LanePair& out) {
+  out.a = i.shape;
+  out.b = j.shape;
+  out.b_radius = 0.0;
+  out.b_centre = transpose_times(i.rotation, j.centre - i.centre);
+  out.b_rotation = transpose(i.rotation) * j.rotation;
+  out.midway = predicted_midway(w);
+  out.mu = predicted_mu(w);
 }
-growth::LanePair lane_pair(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& w) {
-  const PlacedSphere b = in_frame_of(i, j);
-  return {i.shape, nullptr, b.radius, b.centre, Mat3::identity(), predicted_midway(w), predicted_mu(w)};
+void fill_lane_pair(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& w, growth::LanePair& out) {
+  out.a = i.shape;
+  out.b = nullptr;
+  out.b_radius = j.radius;
+  out.b_centre = transpose_times(i.rotation, j.centre - i.centre);
+  out.b_rotation = Mat3::identity();
+  out.midway = predicted_midway(w);
+  out.mu = predicted_mu(w);
 }
 
 PairContact scalar_contact(const PlacedSuperquadric& i, const PlacedSuperquadric& j, PairWarmStart* w) {
@@ -156,7 +170,7 @@ void contacts_on_lanes(const PlacedSuperquadric* i, const B* j, PairWarmStart* c
     const bool was_touching = warm[k]->has_midway && warm[k]->growth < 1;
     if (!was_touching && still_apart(i[k], j[k], *warm[k], out[k])) continue;
     Batch& batch = was_touching ? touching : apart;
-    batch.pair[batch.filled] = lane_pair(i[k], j[k], *warm[k]);
+    fill_lane_pair(i[k], j[k], *warm[k], batch.pair[batch.filled]);
     batch.normal[batch.filled] = warm[k]->normal_in_i;
     batch.which[batch.filled++] = k;
     if (batch.filled == static_cast<int>(kLanes)) was_touching ? flush_touching() : flush_apart();

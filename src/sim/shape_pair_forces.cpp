@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "contact/contact_law.hpp"
+#include "core/lane_math.hpp"
 #include "core/parallel.hpp"
 
 namespace demix {
@@ -250,9 +251,13 @@ bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vect
   const Vec3 wi = si ? c.point_i : c.point_j, wj = si ? c.point_j : c.point_i;
   ContactGeometry& g = s.g;
   g.normal = c.normal;
-  // The law's elastic force at this overlap is kappa times the one at delta
-  // (Hertz: F ~ overlap^1.5; linear: F ~ overlap).
-  g.overlap = law.law == NormalLaw::HertzMindlin ? std::cbrt(kappa * kappa) * delta : kappa * delta;
+  // The law's elastic force at the overlap is kappa times the one at delta
+  // (Hertz: F ~ overlap^1.5, so kappa^(2/3) delta; linear: kappa delta);
+  // apply_laws takes the power on the lanes, where std::cbrt, one pair at a
+  // time, had been 4 % of the settled superquadric bed's time.
+  g.overlap = delta;
+  s.kappa = kappa;
+  s.hertz = law.law == NormalLaw::HertzMindlin;
   // The points in the bodies' frames only for a radius from the curvatures.
   const SpeciesShape& owner_shape = shapes[p.species[owner]];
   const bool curvature = owner_shape.contact_radius != ContactRadius::VolumeEquivalent;
@@ -293,7 +298,12 @@ void ShapePairForces::apply_laws(const MaterialTable& m, Staged<Out>* staged, st
     auto at = [&](std::size_t l) -> Staged<Out>& { return staged[std::min(first + l, count - 1)]; };
     ContactGeometryT<Lanes> g;
     g.normal = gather_lanes([&](std::size_t l) { return &at(l).g.normal; });
-    g.overlap = Lanes([&](auto l) { return at(l).g.overlap; });
+    {
+      const Lanes delta([&](auto l) { return at(l).g.overlap; });
+      const Lanes kappa([&](auto l) { return at(l).kappa; });
+      const LaneMask hertz = Lanes([&](auto l) { return at(l).hertz ? 1.0 : 0.0; }) > 0;
+      g.overlap = delta * select(hertz, lane_exp(lane_log(kappa) * (2.0 / 3)), kappa);
+    }
     g.r_eff = Lanes([&](auto l) { return at(l).g.r_eff; });
     g.m_eff = Lanes([&](auto l) { return at(l).g.m_eff; });
     g.arm_i = Lanes(0.0);
