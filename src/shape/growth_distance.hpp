@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "shape/convex_body.hpp"
+#include "shape/local_contact.hpp"
 #include "shape/superquadric_contact.hpp"
 
 namespace demix::growth {
@@ -226,31 +227,22 @@ inline void apart_on_axis(const Mat3& rot, const Vec3& n, double hsum, double ga
   }
 }
 
-// The contact from a solution in the body frame of superquadric a_world
-// (x the midway point, mu the multiplier, the gauges' values and gradients
-// there, b_centre b's centre in that frame), in the world; the warm start
-// keeps the solution.
-inline void contact_at(const PlacedSuperquadric& a_world, const Vec3& b_centre, const Vec3& x, double mu,
-                       double value_a, double value_b, const Vec3& grad_a, const Vec3& grad_b, bool separated,
-                       PairWarmStart* warm, PairContact& out) {
+// The contact from local_contact()'s c at the midway point x (a's frame) in
+// the world; the warm start keeps the solution.
+inline void place_contact(const PlacedSuperquadric& a_world, const Vec3& x, double mu, const LocalContactT<double>& c,
+                          bool separated, PairWarmStart* warm, PairContact& out) {
   const Mat3& rot = a_world.rotation;
-  const Vec3 n = normalized(grad_b / norm(grad_b) - grad_a / norm(grad_a));  // normal_of()
-  const double sigma = std::max(value_a, value_b);
-  // Witness points by the homothety that maps the scaled bodies onto the real ones.
-  const Vec3 pa = x / sigma, pb = b_centre + (x - b_centre) / sigma;
+  const Vec3& n = c.normal;
+  const double sigma = c.sigma;
   out.normal = rot * n;
   out.midway = a_world.centre + rot * x;
   out.growth = sigma;
-  out.gauge_slope = norm(grad_a);
+  out.gauge_slope = c.slope;
   out.touching = !separated && sigma < 1;
-  out.point_i = a_world.centre + rot * pa;
-  out.point_j = a_world.centre + rot * pb;
-  out.overlap = dot(n, pb - pa);
-  // The midway point moved along the normal to halfway between the witness
-  // points: the sphere convention (r_i - delta/2 from i's centre), and where a
-  // flat face or a straight edge lets the witness points slide along it (their
-  // position there is fixed by round-off), X stays put.
-  out.point = a_world.centre + rot * (x + n * dot((pa + pb) * 0.5 - x, n));
+  out.point_i = a_world.centre + rot * c.pa;
+  out.point_j = a_world.centre + rot * c.pb;
+  out.overlap = c.overlap;
+  out.point = a_world.centre + rot * c.point;
   if (warm) {
     const bool continued = warm->has_midway && warm->growth < 1 && out.touching;
     const Vec3 d = continued ? x - warm->midway_in_i : Vec3{};
@@ -263,6 +255,17 @@ inline void contact_at(const PlacedSuperquadric& a_world, const Vec3& b_centre, 
     warm->mu = mu;
     warm->growth = sigma;
   }
+}
+
+// The contact from a solution in the body frame of superquadric a_world
+// (x the midway point, mu the multiplier, the gauges' values and gradients
+// there, b_centre b's centre in that frame), in the world; the warm start
+// keeps the solution.
+inline void contact_at(const PlacedSuperquadric& a_world, const Vec3& b_centre, const Vec3& x, double mu,
+                       double value_a, double value_b, const Vec3& grad_a, const Vec3& grad_b, bool separated,
+                       PairWarmStart* warm, PairContact& out) {
+  const LocalContactT<double> c = local_contact<double>(b_centre, x, value_a, value_b, grad_a, grad_b);
+  place_contact(a_world, x, mu, c, separated, warm, out);
 }
 
 // The pair solver, in the body frame of superquadric a_world (b moved there),

@@ -346,6 +346,10 @@ void solve_impl(const LanePair* pairs, int count, LaneSolution* out) {
     active = active && accepted && !s.converged;
   }
   const LaneMask solved = s.converged && !failed;
+  // The contact's normal, witness points and point on the lanes (the
+  // lanes that did not solve get numbers nobody reads): one pair at a time,
+  // its chain of square roots and divisions was a tenth of the settled bed's time.
+  const LocalContactT<Lanes> c = local_contact<Lanes>(b.centre, s.x, s.a.value, s.b.value, s.a.grad, s.b.grad);
   for (int l = 0; l < count; ++l) {
     LaneSolution& o = out[l];
     o.solved = solved[l];
@@ -355,6 +359,8 @@ void solve_impl(const LanePair* pairs, int count, LaneSolution* out) {
     o.value_b = s.b.value[l];
     o.grad_a = {s.a.grad.x[l], s.a.grad.y[l], s.a.grad.z[l]};
     o.grad_b = {s.b.grad.x[l], s.b.grad.y[l], s.b.grad.z[l]};
+    auto at = [l](const V3& v) { return Vec3{v.x[l], v.y[l], v.z[l]}; };
+    o.local = {at(c.normal), c.sigma[l], at(c.pa), at(c.pb), c.overlap[l], at(c.point), c.slope[l]};
     o.iterations = static_cast<int>(iterations[l]);
     o.evaluations = static_cast<int>(evaluations[l]);
   }

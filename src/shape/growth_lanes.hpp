@@ -23,6 +23,7 @@
 // pair's result does not depend on which pairs share its batch.
 #include "core/lanes.hpp"
 #include "core/mat3.hpp"
+#include "shape/local_contact.hpp"
 #include "shape/superquadric.hpp"
 
 namespace demix::growth {
@@ -45,6 +46,7 @@ struct LaneSolution {
   double mu = 0.5;
   double value_a = 0, value_b = 0;  // the gauges at x
   Vec3 grad_a, grad_b;              // their gradients, in a's frame
+  LocalContactT<double> local;      // the contact in a's frame, from the above (local_contact)
   int iterations = 0, evaluations = 0;
 };
 

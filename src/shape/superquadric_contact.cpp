@@ -137,8 +137,7 @@ void contacts_on_lanes(const PlacedSuperquadric* i, const B* j, PairWarmStart* c
       out[k].counts.iterations = s.iterations;
       out[k].counts.evaluations = s.evaluations;
       out[k].counts.on_lanes = true;
-      growth::contact_at(i[k], touching.pair[l].b_centre, s.x, s.mu, s.value_a, s.value_b, s.grad_a, s.grad_b, false,
-                         warm[k], out[k]);
+      growth::place_contact(i[k], s.x, s.mu, s.local, false, warm[k], out[k]);
     }
     touching.filled = 0;
   };
