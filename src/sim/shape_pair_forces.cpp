@@ -105,7 +105,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
   // Eight lanes' worth at a time, so that both of superquadric_contacts's
   // batches (pairs touching and apart at the last step) fill their lanes.
   constexpr std::size_t kBlock = 8 * kLanes;
-  constexpr std::size_t kAhead = 8;
+  constexpr std::size_t kAhead = 16;
   // The touching contacts wait for their law, kStaged at a time, which then
   // takes them kLanes at a time (as the sphere pairs' batch does).
   constexpr std::size_t kStaged = 8 * kLanes;
@@ -157,7 +157,8 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
     // and the second members' placements are not in cache when their turn
     // comes, and the batches' work between two pairs hides the stream from
     // the hardware's prefetcher: asked for a few pairs ahead, the settled
-    // superquadric bed's pairs took 5 % less time (6 to 14 % in a slow hour).
+    // superquadric bed's pairs took 5 % less time (6 to 14 % in a slow hour);
+    // 16 pairs ahead rather than 8, a few % more (32: no more).
     if (k + kAhead < count) {
       const char* ahead = reinterpret_cast<const char*>(&pairs[k + kAhead]);
       for (std::size_t off = 0; off < sizeof(Pair); off += 64) __builtin_prefetch(ahead + off);
