@@ -48,8 +48,18 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p) {
   const Lanes m = stdx::max(av[0], stdx::max(av[1], av[2]));
   r.undefined = !(m > 0);
   const Lanes inv_m = 1 / select(r.undefined, Lanes(1), m);
-  for (int i = 0; i < 3; ++i) pw[i] = lane_pow_unit(av[i] * inv_m, p);
-  const Lanes sum = pw[0] + pw[1] + pw[2];
+  // The largest component's power is 1: only the other two are taken (two
+  // logarithms and exponentials of three), o1 and o2 in index order. Its
+  // t = |v_i| (1/m) can be 1 - 2^-53; exactly 1 is the exact value.
+  const LaneMask is0 = av[0] >= av[1] && av[0] >= av[2];
+  const LaneMask is2 = !is0 && av[2] > av[1];
+  const LaneMask is1 = !is0 && !is2;
+  const Lanes o1 = select(is0, av[1], av[0]), o2 = select(is2, av[1], av[2]);
+  const Lanes pw1 = lane_pow_unit(o1 * inv_m, p), pw2 = lane_pow_unit(o2 * inv_m, p);
+  pw[0] = select(is0, Lanes(1), pw1);
+  pw[1] = select(is1, Lanes(1), select(is0, pw1, pw2));
+  pw[2] = select(is2, Lanes(1), pw2);
+  const Lanes sum = (1 + pw1) + pw2;
   const Lanes value = m * lane_exp(lane_log(sum) / p);
   r.value = value;
   const Lanes n_over_sum = value / sum;
