@@ -50,12 +50,14 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p) {
   const Lanes inv_m = 1 / select(r.undefined, Lanes(1), m);
   // The largest component's power is 1: only the other two are taken (two
   // logarithms and exponentials of three), o1 and o2 in index order. Its
-  // t = |v_i| (1/m) can be 1 - 2^-53; exactly 1 is the exact value.
+  // t = |v_i| (1/m) can be 1 - 2^-53; exactly 1 is the exact value, and a
+  // component tied with it gets exactly 1 too (equal components, equal powers).
   const LaneMask is0 = av[0] >= av[1] && av[0] >= av[2];
   const LaneMask is2 = !is0 && av[2] > av[1];
   const LaneMask is1 = !is0 && !is2;
   const Lanes o1 = select(is0, av[1], av[0]), o2 = select(is2, av[1], av[2]);
-  const Lanes pw1 = lane_pow_unit(o1 * inv_m, p), pw2 = lane_pow_unit(o2 * inv_m, p);
+  const Lanes pw1 = select(o1 == m, Lanes(1), lane_pow_unit(o1 * inv_m, p));
+  const Lanes pw2 = select(o2 == m, Lanes(1), lane_pow_unit(o2 * inv_m, p));
   pw[0] = select(is0, Lanes(1), pw1);
   pw[1] = select(is1, Lanes(1), select(is0, pw1, pw2));
   pw[2] = select(is2, Lanes(1), pw2);
@@ -358,7 +360,7 @@ void solve_impl(const LanePair* pairs, int count, LaneSolution* out) {
   const LaneMask solved = s.converged && !failed;
   // The contact's normal, witness points and point on the lanes (the
   // lanes that did not solve get numbers nobody reads): one pair at a time,
-  // its chain of square roots and divisions was a tenth of the settled bed's time.
+  // its chain of square roots and divisions was 8 % of the settled bed's time.
   const LocalContactT<Lanes> c = local_contact<Lanes>(b.centre, s.x, s.a.value, s.b.value, s.a.grad, s.b.grad);
   for (int l = 0; l < count; ++l) {
     LaneSolution& o = out[l];

@@ -1,7 +1,7 @@
 #pragma once
 // The contact's quantities in the first body's frame once the growth
 // distance is solved (shape/growth_distance.hpp's contact_at, and the SIMD
-// lanes of shape/growth_lanes.cpp, which take them for eight pairs at once).
+// lanes of shape/growth_lanes.cpp, which take them for kLanes pairs at once).
 #include <algorithm>
 
 #include "core/lanes.hpp"

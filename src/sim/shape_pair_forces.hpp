@@ -129,8 +129,8 @@ class ShapePairForces {
   // geometry, and what the torques need.
   template <class Out>
   struct Staged {
-    ContactGeometry g;        // g.overlap holds delta until apply_laws scales it by kappa
-    double kappa = 1;         // the overlap's factor of stage(), its power taken on the lanes
+    ContactGeometry g;        // g.overlap holds delta: apply_laws gives the law delta kappa^(2/3) (Hertz) or delta kappa
+    double kappa = 1;         // stage()'s factor of the potential's force (> 0), its power taken on the lanes
     bool hertz = false;       // the law's elastic force goes as overlap^1.5 (else linearly)
     Vec3 midway_i, midway_j;  // the midway point from i's and j's centres
     Vec3 ri, rj;              // the contact point from i's and j's centres
