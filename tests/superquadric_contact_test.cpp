@@ -297,5 +297,51 @@ TEST(SuperquadricContact, SeparatedPairsAndBroadPhase) {
   EXPECT_GT(box_rejected, 100);
 }
 
+
+// Two n = 4.55 blocks of the settled superquadric bed (bench/superquadrics),
+// both lying on the floor, side faces nearly parallel, 1e-7 of overlap: a
+// pose where Newton stalls (from the warm start it moved the midway point by
+// 1e-6 of the size per iteration for its 40; from the cold start it found no
+// descent after 8) and the ellipsoid fallback finds sigma*. The pose as
+// dumped from the run, to the bit, with its warm start.
+TEST(SuperquadricContact, BlocksSideBySideOnAFloorMatchBruteForce) {
+  const double a = 0x1.4f496cfe4f083p-10;
+  const Superquadric shape = make_superquadric({a, a, a}, 0x1.2333333333333p+2);
+  Mat3 ri, rj;
+  const double ri_rows[3][3] = {{0x1.b7377a6d0ba84p-2, 0x1.ce82bed279a98p-1, 0x1.50beb0d713fccp-24},
+                                {0x1.ce82bed279ab6p-1, -0x1.b7377a6d0ba5cp-2, -0x1.5d7bb5a7b7cp-25},
+                                {-0x1.ad3e1f278731p-29, 0x1.7b256ba53a2aap-24, -0x1.fffffffffffdcp-1}};
+  const double rj_rows[3][3] = {{0x1.c9fe735f545b8p-2, -0x1.86b68a3cfp-18, 0x1.c9ef568e3b608p-1},
+                                {0x1.c9ef568d9638p-1, -0x1.84ed3a7f6p-17, -0x1.c9fe735ffb033p-2},
+                                {0x1.b33b93f2b8p-17, 0x1.ffffffff4702ep-1, 0x1.8d8a9b4p-26}};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      ri(r, c) = ri_rows[r][c];
+      rj(r, c) = rj_rows[r][c];
+    }
+  const PlacedSuperquadric i{&shape, {0x1.be080529b1fa2p-5, 0x1.40fd461215b38p-5, 0x1.4efb1fea6ded1p-10}, ri};
+  const PlacedSuperquadric j{&shape, {0x1.d07f50815599fp-5, 0x1.36f3e0d99d1e4p-5, 0x1.4efb1ebff4bf2p-10}, rj};
+  PairWarmStart warm;
+  warm.has_midway = warm.has_normal = true;
+  warm.midway_in_i = {-0x1.9f9c8f030df15p-12, 0x1.4eea8454fa3fbp-10, -0x1.5fa713e3d6577p-17};
+  warm.mu = 0x1.005dddd002984p-1;
+  warm.growth = 0x1.fffad51527dd1p-1;
+  warm.normal_in_i = {0x1.00f6b5220e868p-6, -0x1.ffefe0d9858d8p-1, 0x1.51b17856dc062p-25};
+  const testing::BruteContact r = testing::brute_contact(i, j);
+  ASSERT_LT(r.sigma, 1);
+  for (const bool warm_start : {true, false}) {
+    PairWarmStart w = warm;
+    const PairContact c = superquadric_contact(i, j, warm_start ? &w : nullptr);
+    ASSERT_TRUE(c.touching) << warm_start;
+    EXPECT_TRUE(c.counts.converged) << warm_start;
+    EXPECT_NEAR(c.growth, r.sigma, 1e-12) << warm_start;
+    EXPECT_NEAR(c.overlap, r.overlap, 1e-7 * a) << warm_start;
+    EXPECT_LT(norm(c.normal - r.normal), 3e-7) << warm_start;
+    EXPECT_LE(c.counts.fallback_iterations, growth::kMaxEllipsoid) << warm_start;
+    EXPECT_LT(i.gauge_value(c.point), 1) << warm_start;
+    EXPECT_LT(j.gauge_value(c.point), 1) << warm_start;
+  }
+}
+
 }  // namespace
 }  // namespace demix
