@@ -367,10 +367,6 @@ void solve_impl(const LanePair* pairs, int count, LaneSolution* out) {
     o.solved = solved[l];
     o.x = {s.x.x[l], s.x.y[l], s.x.z[l]};
     o.mu = s.mu[l];
-    o.value_a = s.a.value[l];
-    o.value_b = s.b.value[l];
-    o.grad_a = {s.a.grad.x[l], s.a.grad.y[l], s.a.grad.z[l]};
-    o.grad_b = {s.b.grad.x[l], s.b.grad.y[l], s.b.grad.z[l]};
     auto at = [l](const V3& v) { return Vec3{v.x[l], v.y[l], v.z[l]}; };
     o.local = {at(c.normal), c.sigma[l], at(c.pa), at(c.pb), c.overlap[l], at(c.point), c.slope[l]};
     o.iterations = static_cast<int>(iterations[l]);

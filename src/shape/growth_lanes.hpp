@@ -44,9 +44,7 @@ struct LaneSolution {
   bool solved = false;  // converged on the lanes; otherwise the scalar solver takes the pair
   Vec3 x;               // the midway point, in a's frame
   double mu = 0.5;
-  double value_a = 0, value_b = 0;  // the gauges at x
-  Vec3 grad_a, grad_b;              // their gradients, in a's frame
-  LocalContactT<double> local;      // the contact in a's frame, from the above (local_contact)
+  LocalContactT<double> local;      // the contact in a's frame there (local_contact)
   int iterations = 0, evaluations = 0;
 };
 

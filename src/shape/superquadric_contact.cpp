@@ -33,24 +33,24 @@ double predicted_mu(const PairWarmStart& w) { return std::clamp(w.mu + double(w.
 // numbers of in_frame_of), written field by field into its batch's slot: a
 // LanePair built whole and then copied made the copy's wide loads wait for
 // the narrow stores that had just built it (a store-forwarding stall).
-void fill_lane_pair(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& w,
-                    growth::LanePair& out) {
+void fill_common(const PlacedSuperquadric& i, const Vec3& j_centre, const PairWarmStart& w, growth::LanePair& out) {
   out.a = i.shape;
-  out.b = j.shape;
-  out.b_radius = 0.0;
-  out.b_centre = transpose_times(i.rotation, j.centre - i.centre);
-  out.b_rotation = transpose(i.rotation) * j.rotation;
+  out.b_centre = transpose_times(i.rotation, j_centre - i.centre);
   out.midway = predicted_midway(w);
   out.mu = predicted_mu(w);
 }
+void fill_lane_pair(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& w,
+                    growth::LanePair& out) {
+  fill_common(i, j.centre, w, out);
+  out.b = j.shape;
+  out.b_radius = 0.0;
+  out.b_rotation = transpose(i.rotation) * j.rotation;
+}
 void fill_lane_pair(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& w, growth::LanePair& out) {
-  out.a = i.shape;
+  fill_common(i, j.centre, w, out);
   out.b = nullptr;
   out.b_radius = j.radius;
-  out.b_centre = transpose_times(i.rotation, j.centre - i.centre);
   out.b_rotation = Mat3::identity();
-  out.midway = predicted_midway(w);
-  out.mu = predicted_mu(w);
 }
 
 PairContact scalar_contact(const PlacedSuperquadric& i, const PlacedSuperquadric& j, PairWarmStart* w) {

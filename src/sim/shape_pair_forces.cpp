@@ -258,7 +258,6 @@ bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vect
   // time, had been 4 % of the settled superquadric bed's time.
   g.overlap = delta;
   s.kappa = kappa;
-  s.hertz = law.law == NormalLaw::HertzMindlin;
   // The points in the bodies' frames only for a radius from the curvatures.
   const SpeciesShape& owner_shape = shapes[p.species[owner]];
   const bool curvature = owner_shape.contact_radius != ContactRadius::VolumeEquivalent;
@@ -297,13 +296,13 @@ void ShapePairForces::apply_laws(const MaterialTable& m, Staged<Out>* staged, st
   // copies' results are dropped.
   for (std::size_t first = 0; first < count; first += kLanes) {
     auto at = [&](std::size_t l) -> Staged<Out>& { return staged[std::min(first + l, count - 1)]; };
+    const LawParams<Lanes>& law = laws.of(m, [&](std::size_t l) { return at(l).law; });
     ContactGeometryT<Lanes> g;
     g.normal = gather_lanes([&](std::size_t l) { return &at(l).g.normal; });
     {
       const Lanes delta([&](auto l) { return at(l).g.overlap; });
       const Lanes kappa([&](auto l) { return at(l).kappa; });
-      const LaneMask hertz = Lanes([&](auto l) { return at(l).hertz ? 1.0 : 0.0; }) > 0;
-      g.overlap = delta * select(hertz, lane_exp(lane_log(kappa) * (2.0 / 3)), kappa);
+      g.overlap = delta * select(law.hertz, lane_exp(lane_log(kappa) * (2.0 / 3)), kappa);
     }
     g.r_eff = Lanes([&](auto l) { return at(l).g.r_eff; });
     g.m_eff = Lanes([&](auto l) { return at(l).g.m_eff; });
@@ -315,7 +314,6 @@ void ShapePairForces::apply_laws(const MaterialTable& m, Staged<Out>* staged, st
     ContactHistoryT<Lanes> h;
     h.tangential = gather_lanes([&](std::size_t l) { return &at(l).pair->history.tangential; });
     h.rolling = gather_lanes([&](std::size_t l) { return &at(l).pair->history.rolling; });
-    const LawParams<Lanes>& law = laws.of(m, [&](std::size_t l) { return at(l).law; });
     const ContactResultT<Lanes> r = evaluate_contact(law, g, h, history_dt);
     const std::size_t n = std::min<std::size_t>(kLanes, count - first);
     for (std::size_t l = 0; l < n; ++l) {

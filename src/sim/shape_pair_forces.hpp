@@ -131,7 +131,6 @@ class ShapePairForces {
   struct Staged {
     ContactGeometry g;        // g.overlap holds delta: apply_laws gives the law delta kappa^(2/3) (Hertz) or delta kappa
     double kappa = 1;         // stage()'s factor of the potential's force (> 0), its power taken on the lanes
-    bool hertz = false;       // the law's elastic force goes as overlap^1.5 (else linearly)
     Vec3 midway_i, midway_j;  // the midway point from i's and j's centres
     Vec3 ri, rj;              // the contact point from i's and j's centres
     Vec3 point;               // the contact point (the census's)
