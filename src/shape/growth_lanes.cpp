@@ -1,6 +1,7 @@
 #include "shape/growth_lanes.hpp"
 
 #include <algorithm>
+#include <utility>
 
 #include "core/lane_math.hpp"
 #include "shape/growth_distance.hpp"
@@ -37,18 +38,22 @@ void scaled_hessian(const GaugeLanes& g, const V3& inv_axes, Lanes hess[3][3]) {
 
 // The equal-exponent gauge N_p(v) of shape/lp_norm.hpp at the scaled point
 // v = (x/a, y/b, z/c), then back to the body frame's coordinates (grad by
-// D = diag(1/a, 1/b, 1/c); the Hessian's parts for scaled_hessian). The same formulas as
-// lp_norm<3>: the components divided by the largest before the powers, the
-// derivatives from the powers without more of them.
-GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p) {
+// D = diag(1/a, 1/b, 1/c); the Hessian's parts for scaled_hessian). The same
+// formulas as lp_norm<3> (the components divided by the largest m before the
+// powers), arranged to take few divisions (a division of eight lanes costs as
+// much as several multiplications): with t_i = |v_i| / m the power taken is
+// h_i = t_i^(p-2), and t_i^(p-1) = h_i t_i and t_i^p = h_i t_i t_i follow from
+// it, so the gradient's |v_i|^(p-1) / |v_i| needs no 1 / |v_i|; 1 / sum and
+// 1 / N come from one reciprocal; inv_p is 1 / p, taken once per batch.
+GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p, const Lanes& inv_p) {
   GaugeLanes r;
   const Lanes v[3] = {x.x * inv_axes.x, x.y * inv_axes.y, x.z * inv_axes.z};
-  Lanes av[3], pw[3];
+  Lanes av[3];
   for (int i = 0; i < 3; ++i) av[i] = lane_abs(v[i]);
   const Lanes m = stdx::max(av[0], stdx::max(av[1], av[2]));
   r.undefined = !(m > 0);
   const Lanes inv_m = 1 / select(r.undefined, Lanes(1), m);
-  // The largest component's power is 1: only the other two are taken (two
+  // The largest component's powers are 1: only the other two are taken (two
   // logarithms and exponentials of three), o1 and o2 in index order. Its
   // t = |v_i| (1/m) can be 1 - 2^-53; exactly 1 is the exact value, and a
   // component tied with it gets exactly 1 too (equal components, equal powers).
@@ -56,29 +61,40 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p) {
   const LaneMask is2 = !is0 && av[2] > av[1];
   const LaneMask is1 = !is0 && !is2;
   const Lanes o1 = select(is0, av[1], av[0]), o2 = select(is2, av[1], av[2]);
-  const Lanes pw1 = select(o1 == m, Lanes(1), lane_pow_unit(o1 * inv_m, p));
-  const Lanes pw2 = select(o2 == m, Lanes(1), lane_pow_unit(o2 * inv_m, p));
-  pw[0] = select(is0, Lanes(1), pw1);
-  pw[1] = select(is1, Lanes(1), select(is0, pw1, pw2));
-  pw[2] = select(is2, Lanes(1), pw2);
+  const LaneMask round = p == 2;  // t^0 = 1, also at t = 0 (where (p - 2) log t is NaN)
+  auto power_below = [&](const Lanes& o) {  // (o / m)^(p-2), o / m, for o < m
+    const Lanes t = o * inv_m;
+    return std::pair{select(o == m || round, Lanes(1), lane_exp((p - 2) * lane_log(t))), select(o == m, Lanes(1), t)};
+  };
+  const auto [h1, t1] = power_below(o1);
+  const auto [h2, t2] = power_below(o2);
+  const Lanes e1 = h1 * t1, e2 = h2 * t2;  // t^(p-1)
+  const Lanes pw1 = e1 * t1, pw2 = e2 * t2;  // t^p
+  Lanes h[3], e[3];
+  h[0] = select(is0, Lanes(1), h1);
+  h[1] = select(is1, Lanes(1), select(is0, h1, h2));
+  h[2] = select(is2, Lanes(1), h2);
+  e[0] = select(is0, Lanes(1), e1);
+  e[1] = select(is1, Lanes(1), select(is0, e1, e2));
+  e[2] = select(is2, Lanes(1), e2);
   const Lanes sum = (1 + pw1) + pw2;
-  const Lanes value = m * lane_exp(lane_log(sum) / p);
+  const Lanes root = lane_exp(lane_log(sum) * inv_p);  // sum^(1/p)
+  const Lanes value = m * root;
   r.value = value;
-  const Lanes n_over_sum = value / sum;
-  const Lanes f = (p - 1) / value;
-  Lanes g[3], w2[3];
+  const Lanes inv_rs = 1 / (root * sum);  // 1 / sum = root inv_rs, 1 / root = sum inv_rs
+  const Lanes n_over_sum = value * root * inv_rs;
+  const Lanes f = (p - 1) * inv_m * (sum * inv_rs);
+  // dN/d|v_i| = t_i^(p-1) N / sum; the Hessian's diagonal part q_i^(p-2) =
+  // h_i N^2 / (sum m^2), q_i = |v_i| / N (0 where the power underflowed or
+  // v_i = 0 above p = 2).
+  const Lanes g_scale = n_over_sum * inv_m, w_scale = g_scale * value * inv_m;
   for (int i = 0; i < 3; ++i) {
-    const LaneMask positive = av[i] > 0;
-    const Lanes inv_av = select(positive, 1 / select(positive, av[i], Lanes(1)), Lanes(0));
-    g[i] = pw[i] * n_over_sum * inv_av;
-    // q_i^(p-2); where |v_i|^p underflowed (or v_i = 0), its limit for p = 2
-    // and 0 above (lp_norm takes a pow there: a term below 1e-300 of the sum).
-    w2[i] = select(pw[i] > 0, g[i] * value * inv_av, select(p == 2, Lanes(1), Lanes(0)));
+    const Lanes g = e[i] * g_scale;
+    r.gs[i] = select(v[i] < 0, -g, g);
+    r.w2[i] = h[i] * w_scale;
   }
-  for (int i = 0; i < 3; ++i) r.gs[i] = select(v[i] < 0, -g[i], g[i]);
   r.grad = {r.gs[0] * inv_axes.x, r.gs[1] * inv_axes.y, r.gs[2] * inv_axes.z};
   r.f = f;
-  for (int i = 0; i < 3; ++i) r.w2[i] = w2[i];
   return r;
 }
 
@@ -104,7 +120,7 @@ Lanes support_lanes(const V3& u, const V3& half_axes, const Lanes& q) {
 // Body a: a superquadric in its own frame.
 struct LocalLanes {
   V3 inv_axes, half_axes;
-  Lanes p, q;  // n and n / (n - 1)
+  Lanes p, q, inv_p;  // n, n / (n - 1) and 1 / n
   static LocalLanes load(const LanePair* pairs, int count) {
     LocalLanes a;
     for (int i = 0; i < 3; ++i) {
@@ -113,9 +129,10 @@ struct LocalLanes {
     }
     a.p = lanes_of(count, [&](int l) { return pairs[l].a->n1; });
     a.q = lanes_of(count, [&](int l) { return pairs[l].a->q1; });
+    a.inv_p = 1 / a.p;
     return a;
   }
-  GaugeLanes gauge(const V3& x) const { return scaled_gauge(x, inv_axes, p); }
+  GaugeLanes gauge(const V3& x) const { return scaled_gauge(x, inv_axes, p, inv_p); }
   void hessian(const GaugeLanes& g, Lanes hess[3][3]) const { scaled_hessian(g, inv_axes, hess); }
   Lanes support(const V3& u) const { return support_lanes(u, half_axes, q); }
 };
@@ -124,7 +141,7 @@ struct LocalLanes {
 // (rot[i][j]: body axis j's component i).
 struct PlacedLanes {
   V3 centre, inv_axes, half_axes;
-  Lanes p, q;
+  Lanes p, q, inv_p;
   Lanes rot[3][3];
   static PlacedLanes load(const LanePair* pairs, int count) {
     PlacedLanes b;
@@ -136,6 +153,7 @@ struct PlacedLanes {
     }
     b.p = lanes_of(count, [&](int l) { return pairs[l].b->n1; });
     b.q = lanes_of(count, [&](int l) { return pairs[l].b->q1; });
+    b.inv_p = 1 / b.p;
     return b;
   }
   V3 to_body(const V3& v) const {
@@ -146,7 +164,7 @@ struct PlacedLanes {
   // The gauge at the a-frame point x: into b's body frame, then the gradient
   // back (R g); the Hessian's parts stay in b's frame.
   GaugeLanes gauge(const V3& x) const {
-    GaugeLanes r = scaled_gauge(to_body(x - centre), inv_axes, p);
+    GaugeLanes r = scaled_gauge(to_body(x - centre), inv_axes, p, inv_p);
     const V3 body = r.grad;
     for (int i = 0; i < 3; ++i) r.grad[i] = rot[i][0] * body.x + rot[i][1] * body.y + rot[i][2] * body.z;
     return r;
@@ -227,28 +245,29 @@ void evaluate_lanes(const LocalLanes& a, const B& b, StateLanes& s) {
 // used) by Cholesky's factorisation; a lane whose m is not numerically
 // positive definite gets NaN.
 void cholesky_solve4(const Lanes m[4][4], const Lanes rhs[4], Lanes z[4]) {
-  Lanes l[4][4];
+  Lanes l[4][4], inv[4];
   for (int j = 0; j < 4; ++j) {
     Lanes d = m[j][j];
     for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
     l[j][j] = lane_sqrt(select(d > 0, d, Lanes(std::nan(""))));
-    const Lanes inv = 1 / l[j][j];
+    inv[j] = 1 / l[j][j];
     for (int i = j + 1; i < 4; ++i) {
       Lanes s = m[i][j];
       for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k];
-      l[i][j] = s * inv;
+      l[i][j] = s * inv[j];
     }
   }
+  // The substitutions multiply by the diagonal's reciprocals (eight divisions fewer).
   Lanes y[4];
   for (int i = 0; i < 4; ++i) {
     Lanes s = rhs[i];
     for (int k = 0; k < i; ++k) s -= l[i][k] * y[k];
-    y[i] = s / l[i][i];
+    y[i] = s * inv[i];
   }
   for (int i = 3; i >= 0; --i) {
     Lanes s = y[i];
     for (int k = i + 1; k < 4; ++k) s -= l[k][i] * z[k];
-    z[i] = s / l[i][i];
+    z[i] = s * inv[i];
   }
 }
 
