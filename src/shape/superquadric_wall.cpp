@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include "shape/growth_distance.hpp"
 
@@ -477,6 +478,105 @@ SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const 
     }
   }
   return from_gauge_minimum(s, best, feature, out);
+}
+
+int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec3, 3>* tri, int count, MeshHit* out,
+                               int max_out, NarrowPhaseCounts* counts) {
+  // First every triangle's plane: where the particle, grown about its
+  // centre, first touches it (plane_touch_point), and whether that point
+  // lies in the triangle. (Scratch kept per thread: a particle near a cap's
+  // centre or a lifter can have a hundred candidates.)
+  struct Face {
+    Vec3 n, m, y, deepest;
+    double sigma, reach;
+    bool inside;
+  };
+  thread_local std::vector<Face> face;
+  thread_local std::vector<MeshHit> all;
+  if (face.size() < static_cast<std::size_t>(count)) {
+    face.resize(static_cast<std::size_t>(count));
+    all.resize(static_cast<std::size_t>(count));
+  }
+  for (int k = 0; k < count; ++k) {
+    counts[k] = {};
+    Face& f = face[k];
+    f.sigma = 1e300;
+    f.reach = 0;
+    f.inside = false;
+    const Vec3 &a = tri[k][0], &b = tri[k][1], &c = tri[k][2];
+    f.n = normalized(cross(b - a, c - a));
+    f.m = side_of(s.centre, a, f.n);
+    if (box_clears_plane(s, a, f.m)) continue;
+    int same = -1;
+    for (int j = 0; j < k && same < 0; ++j)
+      if (face[j].reach > 0 && face[j].m == f.m) same = j;
+    if (same >= 0) {
+      f.reach = face[same].reach;
+      f.deepest = face[same].deepest;
+    } else {
+      f.reach = s.support_and_point_world(-f.m, f.deepest);
+      counts[k].evaluations += 2;
+    }
+    f.sigma = dot(s.centre - a, f.m) / f.reach;
+    f.y = s.centre + (f.deepest - s.centre) * f.sigma;
+    bool inside = true;
+    for (int e = 0; e < 3 && inside; ++e) inside = dot(cross(tri[k][(e + 1) % 3] - tri[k][e], f.y - tri[k][e]), f.n) >= 0;
+    f.inside = inside;
+  }
+  // Whether triangle k lies in the plane of a triangle with a face contact
+  // (normals within 1e-9 rad, on the same side, the planes within 1e-9 of
+  // the particle's size: a flat region's triangles, whose vertices differ
+  // from one plane only by round-off).
+  auto in_face_plane = [&](int k) {
+    for (int j = 0; j < count; ++j) {
+      const Face& a = face[j];
+      if (!(a.inside && a.sigma < 1) || j == k) continue;
+      if (norm2(cross(a.n, face[k].n)) <= 1e-18 && dot(a.m, face[k].m) > 0 &&
+          std::fabs(dot(tri[k][0] - tri[j][0], a.n)) <= 1e-9 * s.bounding_radius())
+        return true;
+    }
+    return false;
+  };
+  int found = 0;
+  for (int k = 0; k < count; ++k) {
+    const Face& f = face[k];
+    if (!(f.sigma < 1)) continue;
+    SurfaceContact c;
+    if (f.inside) {
+      // plane_side's contact, from the support already taken.
+      c.touching = true;
+      c.normal = f.m;
+      c.overlap = f.reach - dot(s.centre - tri[k][0], f.m);
+      c.particle_point = f.deepest;
+      c.point = c.particle_point + f.m * c.overlap;
+      if (!(c.overlap > 0)) continue;
+    } else {
+      if (in_face_plane(k)) continue;
+      GaugeMinimum best;
+      int feature = 0;
+      for (int e = 0; e < 3; ++e) {
+        const GaugeMinimum g = edge_minimum(s, tri[k][e], tri[k][(e + 1) % 3], std::min(best.sigma, 1.0), counts[k]);
+        if (g.sigma < best.sigma) {
+          best = g;
+          feature = g.t <= 0 ? 4 + e : (g.t >= 1 ? 4 + (e + 1) % 3 : 1 + e);
+        }
+      }
+      c = from_gauge_minimum(s, best, feature, c);
+      counts[k].evaluations += c.counts.evaluations;
+      if (!c.touching) continue;
+    }
+    c.counts = counts[k];
+    all[found++] = {c, k};
+  }
+  std::stable_sort(all.begin(), all.begin() + found,
+                   [](const MeshHit& a, const MeshHit& b) { return a.contact.overlap > b.contact.overlap; });
+  int n = 0;
+  for (int k = 0; k < found && n < max_out; ++k) {
+    bool distinct = true;
+    for (int a = 0; a < n && distinct; ++a) distinct = dot(out[a].contact.normal, all[k].contact.normal) < 0.95;
+    if (distinct) out[n++] = all[k];
+  }
+  return n;
 }
 
 double superquadric_segment_minimum(const PlacedSuperquadric& s, const Vec3& y0, const Vec3& y1,

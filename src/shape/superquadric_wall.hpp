@@ -31,6 +31,8 @@
 //   where the particle's normal is the wall's; started from three directions
 //   (a flat face against a concave wall touches at its two edges, and the
 //   middle is a saddle).
+#include <array>
+
 #include "shape/superquadric_contact.hpp"
 
 namespace demix {
@@ -76,6 +78,23 @@ SurfaceContact superquadric_cone_contact(const PlacedSuperquadric& s, const Vec3
 // vertex, reported in `feature` so that a mesh can resolve contacts by
 // feature as walls/mesh_surface.hpp does for spheres.
 SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const Vec3& a, const Vec3& b, const Vec3& c);
+// A superquadric against the triangles of a mesh within its reach (tri[k],
+// k < count), resolved into the contacts that
+// count: each triangle's contact as superquadric_triangle_contact finds it,
+// except that a triangle in the plane of a triangle with a face contact
+// gives none (the particle's contact with that plane is the face contact:
+// a flat region of many triangles is the analytic plane's one contact, and
+// its other triangles' edges are not searched); then deepest first, one per
+// direction (normals less than about 18 degrees apart are one direction),
+// at most max_out, into out (index: the triangle's k). counts[k] is triangle
+// k's work. The support along a direction is taken once for all the
+// triangles that share that side's normal to the bit.
+struct MeshHit {
+  SurfaceContact contact;
+  int index = -1;
+};
+int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec3, 3>* tri, int count, MeshHit* out,
+                               int max_out, NarrowPhaseCounts* counts);
 // The smallest gauge on the segment y0 y1 by the edges' full search (no
 // early stop): its value, and the search's counts (tests of its iteration).
 double superquadric_segment_minimum(const PlacedSuperquadric& s, const Vec3& y0, const Vec3& y1,

@@ -1,12 +1,15 @@
 #include "sim/shape_wall_forces.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "contact/contact_law.hpp"
 #include "shape/superquadric_primitive.hpp"
+#include "shape/superquadric_wall.hpp"
 #include "sim/wall_contact.hpp"
 
 namespace demix {
@@ -94,24 +97,25 @@ int ShapeWallForces::contacts_of(const Wall& wall, std::size_t w, std::size_t q,
     }
     return n;
   }
-  // A mesh: every candidate triangle, then the deepest contact of each
-  // direction (dot of the normals below 0.95: about 18 degrees apart).
-  constexpr int K = Wall::kMeshSlots;
+  // A mesh: its candidate triangles, resolved (superquadric_mesh_contacts).
   const TriangleMesh& mesh = wall.mesh->mesh();
-  Found all[64];
-  int m = 0;
-  for (std::int32_t t = tri_start_[w][q]; t < tri_start_[w][q + 1] && m < 64; ++t) {
-    const auto& tri = mesh.triangles[static_cast<std::size_t>(tris_[w][t])];
-    const SurfaceContact c = superquadric_triangle_contact(local, mesh.vertices[tri[0]], mesh.vertices[tri[1]],
-                                                           mesh.vertices[tri[2]]);
-    tally.add(c.counts);
-    if (c.touching) all[m++] = {c.normal, c.point, c.particle_point, c.overlap, tris_[w][t], 0};
+  thread_local std::vector<std::array<Vec3, 3>> tri;
+  thread_local std::vector<NarrowPhaseCounts> counts;
+  const int count = tri_start_[w][q + 1] - tri_start_[w][q];
+  if (tri.size() < static_cast<std::size_t>(count)) {
+    tri.resize(static_cast<std::size_t>(count));
+    counts.resize(static_cast<std::size_t>(count));
   }
-  std::stable_sort(all, all + m, [](const Found& a, const Found& b) { return a.overlap > b.overlap; });
-  for (int k = 0; k < m && n < K; ++k) {
-    bool distinct = true;
-    for (int a = 0; a < n && distinct; ++a) distinct = dot(out[a].normal, all[k].normal) < 0.95;
-    if (distinct) out[n++] = all[k];
+  for (int k = 0; k < count; ++k) {
+    const auto& v = mesh.triangles[static_cast<std::size_t>(tris_[w][tri_start_[w][q] + k])];
+    tri[k] = {mesh.vertices[v[0]], mesh.vertices[v[1]], mesh.vertices[v[2]]};
+  }
+  MeshHit hit[Wall::kMeshSlots];
+  const int found = superquadric_mesh_contacts(local, tri.data(), count, hit, Wall::kMeshSlots, counts.data());
+  for (int k = 0; k < count; ++k) tally.add(counts[k]);
+  for (int k = 0; k < found; ++k) {
+    const SurfaceContact& c = hit[k].contact;
+    out[n++] = {c.normal, c.point, c.particle_point, c.overlap, tris_[w][tri_start_[w][q] + hit[k].index], 0};
   }
   return n;
 }

@@ -2,10 +2,13 @@
 // Contacts of superquadrics with walls, beside the sphere wall loop (which
 // leaves them out): each analytic primitive through
 // shape/superquadric_primitive.hpp, each mesh wall's triangles through
-// superquadric_triangle_contact. A superquadric's contacts with one mesh are
-// resolved as a sphere's are (mesh_wall_forces.hpp): the touching triangles'
-// contacts, deepest first, keep one per direction (a flat face on a flat
-// region of many triangles is one contact, not one per triangle), at most
+// superquadric_mesh_contacts. A superquadric's contacts with one mesh are
+// resolved much as a sphere's are (mesh_wall_forces.hpp): a triangle in the
+// plane of a triangle with a face contact gives none (a flat region of many
+// triangles is the analytic plane's one contact, and its edges are not
+// searched: on study 002's meshed drum the walls took a quarter of the time
+// they took when every such edge was searched), then the touching
+// triangles' contacts, deepest first, keep one per direction, at most
 // Wall::kMeshSlots, matched to the particle's history slots by normal.
 //
 // The contact law is the pair's, with the lever arm from the centre of mass
