@@ -51,9 +51,10 @@ Mat3 wall_rotation(const Wall& w) {
 
 }  // namespace
 
-PlacedSuperquadric ShapeWallForces::local_pose(const Wall& wall, const Particles& p, const Bodies& b, std::size_t i) {
+PlacedSuperquadric ShapeWallForces::local_pose(const Wall& wall, const Mat3& to_local, const Particles& p,
+                                               const Bodies& b, std::size_t i) {
   const auto k = static_cast<std::size_t>(p.body[i]);
-  return {&b.superquadric[k], wall.to_local(p.x[i]), transpose(wall_rotation(wall)) * to_matrix(b.q[k])};
+  return {&b.superquadric[k], wall.to_local(p.x[i]), to_local * to_matrix(b.q[k])};
 }
 
 void ShapeWallForces::build(const std::vector<Wall>& walls, const Particles& p, double margin) {
@@ -131,13 +132,14 @@ void ShapeWallForces::compute(std::vector<Wall>& walls, const std::vector<std::s
     Wall& wall = walls[w];
     if (!wall.active) continue;
     const WallPoseView view(wall);
+    const Mat3 to_local = transpose(wall_rotation(wall));  // once per wall, not per particle
     WallSlot* slot = &slots[offset[w]];
     const auto& list = candidates_[w];
     for (std::size_t q = 0; q < list.size(); ++q) {
       const auto i = static_cast<std::size_t>(list[q]);
       const PairParams& law = m.pair(p.species[i], wall.species);
       Found found[kMaxFound];
-      const int n = contacts_of(wall, w, q, local_pose(wall, p, b, i), found, tally_);
+      const int n = contacts_of(wall, w, q, local_pose(wall, to_local, p, b, i), found, tally_);
       // History slots: a primitive's own; a mesh's matched by normal.
       int slot_of[kMaxFound];
       if (!wall.mesh) {
@@ -201,13 +203,14 @@ void ShapeWallForces::census(const std::vector<Wall>& walls, const std::vector<s
     const Wall& wall = walls[w];
     if (!wall.active) continue;
     const WallPoseView view(wall);
+    const Mat3 to_local = transpose(wall_rotation(wall));  // once per wall, not per particle
     const WallSlot* slot = &slots[offset[w]];
     const auto& list = candidates_[w];
     for (std::size_t q = 0; q < list.size(); ++q) {
       const auto i = static_cast<std::size_t>(list[q]);
       const PairParams& law = m.pair(p.species[i], wall.species);
       Found found[kMaxFound];
-      const int n = contacts_of(wall, w, q, local_pose(wall, p, b, i), found, ignored);
+      const int n = contacts_of(wall, w, q, local_pose(wall, to_local, p, b, i), found, ignored);
       for (int c = 0; c < n; ++c) {
         ContactHistory h{};
         if (!wall.mesh) {

@@ -59,8 +59,10 @@ class ShapeWallForces {
   // Wall::kMeshSlots for a mesh.
   int contacts_of(const Wall& wall, std::size_t w, std::size_t q, const PlacedSuperquadric& local, Found* out,
                   NarrowPhaseTally& tally) const;
-  // The particle at its pose in the wall's own frame.
-  static PlacedSuperquadric local_pose(const Wall& wall, const Particles& p, const Bodies& b, std::size_t i);
+  // The particle at its pose in the wall's own frame (to_local: the
+  // transpose of the wall's rotation).
+  static PlacedSuperquadric local_pose(const Wall& wall, const Mat3& to_local, const Particles& p, const Bodies& b,
+                                       std::size_t i);
 
   bool any_ = false;
   std::vector<std::vector<std::int32_t>> candidates_;        // [wall]: superquadric particles near it
