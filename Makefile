@@ -74,7 +74,7 @@ clean:
 # study's validation check reads.
 # Study 002's shape segregation: spheres with superquadrics of n = 4.55 and
 # 10.05 (9 revolutions each) and n = 2.5 (3 revolutions) in the quick drum,
-# two at a time (about an hour on 2 cores); rewrites
+# two at a time (about 12 minutes on 2 cores); rewrites
 # examples/study002_drum/shape_segregation.{csv,json} and shape_annuli.png,
 # which tests/validation/study002_shape_check.py reads.
 .PHONY: study002-shape

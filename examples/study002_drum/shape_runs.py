@@ -21,7 +21,7 @@ with the commit and the cost of each run) and shape_annuli.png (the blocky
 share per annulus) in this folder; tests/validation/study002_shape_check.py
 asserts the shape effect on them. Rerun when the physics changes:
 
-    make study002-shape     (about an hour on 2 cores; shape_segregation.json gives each run's cost)
+    make study002-shape     (about 12 minutes on 2 cores; shape_segregation.json gives each run's cost)
 
 --keep reuses the runs of WORK_DIR that finished ("ok"), so the runs can be
 made apart and reduced together.
