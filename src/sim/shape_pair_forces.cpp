@@ -109,7 +109,9 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
   // The touching contacts wait for their law, kStaged at a time, which then
   // takes them kLanes at a time (as the sphere pairs' batch does).
   constexpr std::size_t kStaged = 8 * kLanes;
-  Staged<Out> staged[kStaged];
+  // The batches' storage is kept per thread: built on every call (a window
+  // of 256 pairs), its default members were tens of kilobytes of stores.
+  thread_local Staged<Out> staged[kStaged];
   std::size_t waiting = 0;
   GroupLaws laws;
   auto finish = [&](Pair& pair, const PairContact& c, Out& out) {
@@ -120,9 +122,9 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
       waiting = 0;
     }
   };
-  PlacedSuperquadric lane_i[kBlock], lane_j[kBlock];
+  thread_local PlacedSuperquadric lane_i[kBlock], lane_j[kBlock];
   PairWarmStart* lane_warm[kBlock];
-  PairContact lane_contact[kBlock];
+  thread_local PairContact lane_contact[kBlock];
   std::size_t lane_pair[kBlock];
   std::size_t filled = 0;
   auto flush = [&] {
@@ -135,10 +137,10 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
   };
   // Superquadrics with spheres, the same way (the superquadric first; swapped
   // back where the sphere is the pair's i).
-  PlacedSuperquadric sphere_first[kBlock];
-  PlacedSphere sphere[kBlock];
+  thread_local PlacedSuperquadric sphere_first[kBlock];
+  thread_local PlacedSphere sphere[kBlock];
   PairWarmStart* sphere_warm[kBlock];
-  PairContact sphere_contact[kBlock];
+  thread_local PairContact sphere_contact[kBlock];
   std::size_t sphere_pair[kBlock];
   bool sphere_is_i[kBlock];
   std::size_t spheres = 0;
