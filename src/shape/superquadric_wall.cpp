@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -480,8 +481,9 @@ SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const 
   return from_gauge_minimum(s, best, feature, out);
 }
 
-int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec3, 3>* tri, int count, MeshHit* out,
-                               int max_out, NarrowPhaseCounts* counts) {
+int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec3, 3>* tri,
+                               const std::array<int, 3>* adjacent, int count, MeshHit* out, int max_out,
+                               NarrowPhaseCounts* counts) {
   // First every triangle's plane: where the particle, grown about its
   // centre, first touches it (plane_touch_point), and whether that point
   // lies in the triangle. (Scratch kept per thread: a particle near a cap's
@@ -523,20 +525,35 @@ int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec
     for (int e = 0; e < 3 && inside; ++e) inside = dot(cross(tri[k][(e + 1) % 3] - tri[k][e], f.y - tri[k][e]), f.n) >= 0;
     f.inside = inside;
   }
-  // Whether triangle k lies in the plane of a triangle with a face contact
-  // (normals within 1e-9 rad, on the same side, the planes within 1e-9 of
-  // the particle's size: a flat region's triangles, whose vertices differ
-  // from one plane only by round-off).
-  auto in_face_plane = [&](int k) {
+  // The flat regions holding a face contact: from each such triangle,
+  // through neighbours in its plane (a seed's plane, so that a gently curved
+  // tessellation does not drift into one region).
+  thread_local std::vector<std::uint8_t> merged;
+  thread_local std::vector<int> stack;
+  merged.assign(static_cast<std::size_t>(count), 0);
+  if (adjacent) {
     for (int j = 0; j < count; ++j) {
       const Face& a = face[j];
-      if (!(a.inside && a.sigma < 1) || j == k) continue;
-      if (norm2(cross(a.n, face[k].n)) <= 1e-18 && dot(a.m, face[k].m) > 0 &&
-          std::fabs(dot(tri[k][0] - tri[j][0], a.n)) <= 1e-9 * s.bounding_radius())
-        return true;
+      if (!(a.inside && a.sigma < 1)) continue;
+      const double off = 1e-4 * s.bounding_radius();
+      auto in_plane = [&](int k) {
+        return norm2(cross(a.n, face[k].n)) <= 1e-10 && std::fabs(dot(tri[k][0] - tri[j][0], a.n)) <= off &&
+               std::fabs(dot(tri[k][1] - tri[j][0], a.n)) <= off && std::fabs(dot(tri[k][2] - tri[j][0], a.n)) <= off;
+      };
+      stack.assign(1, j);
+      merged[static_cast<std::size_t>(j)] = 1;
+      while (!stack.empty()) {
+        const int k = stack.back();
+        stack.pop_back();
+        for (int e = 0; e < 3; ++e) {
+          const int o = adjacent[k][e];
+          if (o < 0 || merged[static_cast<std::size_t>(o)] || !in_plane(o)) continue;
+          merged[static_cast<std::size_t>(o)] = 1;
+          stack.push_back(o);
+        }
+      }
     }
-    return false;
-  };
+  }
   int found = 0;
   for (int k = 0; k < count; ++k) {
     const Face& f = face[k];
@@ -551,7 +568,7 @@ int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec
       c.point = c.particle_point + f.m * c.overlap;
       if (!(c.overlap > 0)) continue;
     } else {
-      if (in_face_plane(k)) continue;
+      if (merged[static_cast<std::size_t>(k)]) continue;  // in a flat region with a face contact
       GaugeMinimum best;
       int feature = 0;
       for (int e = 0; e < 3; ++e) {

@@ -79,22 +79,29 @@ SurfaceContact superquadric_cone_contact(const PlacedSuperquadric& s, const Vec3
 // feature as walls/mesh_surface.hpp does for spheres.
 SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const Vec3& a, const Vec3& b, const Vec3& c);
 // A superquadric against the triangles of a mesh within its reach (tri[k],
-// k < count), resolved into the contacts that
-// count: each triangle's contact as superquadric_triangle_contact finds it,
-// except that a triangle in the plane of a triangle with a face contact
-// gives none (the particle's contact with that plane is the face contact:
-// a flat region of many triangles is the analytic plane's one contact, and
-// its other triangles' edges are not searched); then deepest first, one per
-// direction (normals less than about 18 degrees apart are one direction),
-// at most max_out, into out (index: the triangle's k). counts[k] is triangle
-// k's work. The support along a direction is taken once for all the
-// triangles that share that side's normal to the bit.
+// k < count), resolved into the contacts that count: each triangle's contact
+// as superquadric_triangle_contact finds it, except in a flat region that
+// holds the particle's face contact. adjacent[k][e] is the candidate across
+// triangle k's edge e = (tri[k][e], tri[k][e + 1]), -1 where there is none
+// (a boundary, or a neighbour out of reach). The triangles reached from a
+// triangle with a face contact through neighbours in its plane (normals
+// within 1e-5 rad, 1e-4 of the particle's size off it: the float round-off
+// of an STL's vertices passes) give no contact, and their edges are not
+// searched: a flat region of many triangles is the analytic plane's one
+// contact, as walls/mesh_surface.hpp makes it for spheres, while a coplanar
+// piece not joined to it (the far side of a slit) keeps its own. Then the
+// contacts deepest first, one per direction (normals less than about 18
+// degrees apart are one direction), at most max_out, into out (index: the
+// triangle's k). counts[k] is triangle k's work. The support along a
+// direction is taken once for all the triangles whose side normals are equal.
+// Without adjacency (null) every triangle is taken alone.
 struct MeshHit {
   SurfaceContact contact;
   int index = -1;
 };
-int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec3, 3>* tri, int count, MeshHit* out,
-                               int max_out, NarrowPhaseCounts* counts);
+int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec3, 3>* tri,
+                               const std::array<int, 3>* adjacent, int count, MeshHit* out, int max_out,
+                               NarrowPhaseCounts* counts);
 // The smallest gauge on the segment y0 y1 by the edges' full search (no
 // early stop): its value, and the search's counts (tests of its iteration).
 double superquadric_segment_minimum(const PlacedSuperquadric& s, const Vec3& y0, const Vec3& y1,

@@ -101,18 +101,29 @@ int ShapeWallForces::contacts_of(const Wall& wall, std::size_t w, std::size_t q,
   // A mesh: its candidate triangles, resolved (superquadric_mesh_contacts).
   const TriangleMesh& mesh = wall.mesh->mesh();
   thread_local std::vector<std::array<Vec3, 3>> tri;
+  thread_local std::vector<std::array<int, 3>> adjacent;
   thread_local std::vector<NarrowPhaseCounts> counts;
   const int count = tri_start_[w][q + 1] - tri_start_[w][q];
   if (tri.size() < static_cast<std::size_t>(count)) {
     tri.resize(static_cast<std::size_t>(count));
+    adjacent.resize(static_cast<std::size_t>(count));
     counts.resize(static_cast<std::size_t>(count));
   }
+  // The candidates are in ascending order (build): a neighbour's place among them by bisection.
+  const std::int32_t* ids = tris_[w].data() + tri_start_[w][q];
   for (int k = 0; k < count; ++k) {
-    const auto& v = mesh.triangles[static_cast<std::size_t>(tris_[w][tri_start_[w][q] + k])];
+    const auto t = static_cast<std::size_t>(ids[k]);
+    const auto& v = mesh.triangles[t];
     tri[k] = {mesh.vertices[v[0]], mesh.vertices[v[1]], mesh.vertices[v[2]]};
+    for (int e = 0; e < 3; ++e) {
+      const std::int32_t o = wall.mesh->neighbour(t, e);
+      const std::int32_t* at = o < 0 ? ids + count : std::lower_bound(ids, ids + count, o);
+      adjacent[k][e] = at < ids + count && *at == o ? static_cast<int>(at - ids) : -1;
+    }
   }
   MeshHit hit[Wall::kMeshSlots];
-  const int found = superquadric_mesh_contacts(local, tri.data(), count, hit, Wall::kMeshSlots, counts.data());
+  const int found = superquadric_mesh_contacts(local, tri.data(), adjacent.data(), count, hit, Wall::kMeshSlots,
+                                               counts.data());
   for (int k = 0; k < count; ++k) tally.add(counts[k]);
   for (int k = 0; k < found; ++k) {
     const SurfaceContact& c = hit[k].contact;

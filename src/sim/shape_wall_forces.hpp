@@ -3,11 +3,12 @@
 // leaves them out): each analytic primitive through
 // shape/superquadric_primitive.hpp, each mesh wall's triangles through
 // superquadric_mesh_contacts. A superquadric's contacts with one mesh are
-// resolved much as a sphere's are (mesh_wall_forces.hpp): a triangle in the
-// plane of a triangle with a face contact gives none (a flat region of many
-// triangles is the analytic plane's one contact, and its edges are not
-// searched: on study 002's meshed drum the walls took a quarter of the time
-// they took when every such edge was searched), then the touching
+// resolved by superquadric_mesh_contacts: the triangles of a flat region
+// (joined through the mesh's neighbours) that holds the particle's face
+// contact give no other (a flat region of many triangles is the analytic
+// plane's one contact, as for spheres, mesh_wall_forces.hpp, and their edges
+// are not searched: on study 002's meshed drum the walls took a quarter of
+// the time they took when every such edge was searched), then the touching
 // triangles' contacts, deepest first, keep one per direction, at most
 // Wall::kMeshSlots, matched to the particle's history slots by normal.
 //

@@ -91,6 +91,8 @@ class MeshSurface {
   void within_each(std::int32_t t, const Vec3* x, const double* r, const std::int32_t* items, std::size_t n,
                    std::uint8_t* out) const;
   std::size_t triangle_count() const { return mesh_.triangles.size(); }
+  // The triangle across edge k = (v[k], v[k+1]) of triangle t; -1 on a boundary.
+  std::int32_t neighbour(std::size_t t, int k) const { return neighbour_[t][static_cast<std::size_t>(k)]; }
 
  private:
   void prepare();
