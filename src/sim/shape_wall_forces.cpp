@@ -62,6 +62,7 @@ void ShapeWallForces::build(const std::vector<Wall>& walls, const Particles& p, 
   candidates_.assign(walls.size(), {});
   tri_start_.assign(walls.size(), {});
   tris_.assign(walls.size(), {});
+  adjacent_.assign(walls.size(), {});
   if (!any_) return;
   for (std::size_t w = 0; w < walls.size(); ++w) {
     const Wall& wall = walls[w];
@@ -74,7 +75,20 @@ void ShapeWallForces::build(const std::vector<Wall>& walls, const Particles& p, 
       if (wall.mesh) {
         if (tri_start_[w].empty()) tri_start_[w].push_back(0);
         if (wall.mesh->near_triangles(xl, reach, tris_[w]) == 0) continue;
+        const auto first = static_cast<std::size_t>(tri_start_[w].back());
         tri_start_[w].push_back(static_cast<std::int32_t>(tris_[w].size()));
+        // Each candidate triangle's neighbours among the particle's candidates
+        // (ascending, so by bisection), for superquadric_mesh_contacts.
+        const std::int32_t *ids = tris_[w].data() + first, *end = tris_[w].data() + tris_[w].size();
+        for (const std::int32_t* t = ids; t < end; ++t) {
+          std::array<int, 3> adj;
+          for (int e = 0; e < 3; ++e) {
+            const std::int32_t o = wall.mesh->neighbour(static_cast<std::size_t>(*t), e);
+            const std::int32_t* at = o < 0 ? end : std::lower_bound(ids, end, o);
+            adj[static_cast<std::size_t>(e)] = at < end && *at == o ? static_cast<int>(at - ids) : -1;
+          }
+          adjacent_[w].push_back(adj);
+        }
         list.push_back(static_cast<std::int32_t>(i));
         continue;
       }
@@ -101,29 +115,20 @@ int ShapeWallForces::contacts_of(const Wall& wall, std::size_t w, std::size_t q,
   // A mesh: its candidate triangles, resolved (superquadric_mesh_contacts).
   const TriangleMesh& mesh = wall.mesh->mesh();
   thread_local std::vector<std::array<Vec3, 3>> tri;
-  thread_local std::vector<std::array<int, 3>> adjacent;
   thread_local std::vector<NarrowPhaseCounts> counts;
   const int count = tri_start_[w][q + 1] - tri_start_[w][q];
   if (tri.size() < static_cast<std::size_t>(count)) {
     tri.resize(static_cast<std::size_t>(count));
-    adjacent.resize(static_cast<std::size_t>(count));
     counts.resize(static_cast<std::size_t>(count));
   }
-  // The candidates are in ascending order (build): a neighbour's place among them by bisection.
   const std::int32_t* ids = tris_[w].data() + tri_start_[w][q];
   for (int k = 0; k < count; ++k) {
-    const auto t = static_cast<std::size_t>(ids[k]);
-    const auto& v = mesh.triangles[t];
+    const auto& v = mesh.triangles[static_cast<std::size_t>(ids[k])];
     tri[k] = {mesh.vertices[v[0]], mesh.vertices[v[1]], mesh.vertices[v[2]]};
-    for (int e = 0; e < 3; ++e) {
-      const std::int32_t o = wall.mesh->neighbour(t, e);
-      const std::int32_t* at = o < 0 ? ids + count : std::lower_bound(ids, ids + count, o);
-      adjacent[k][e] = at < ids + count && *at == o ? static_cast<int>(at - ids) : -1;
-    }
   }
   MeshHit hit[Wall::kMeshSlots];
-  const int found = superquadric_mesh_contacts(local, tri.data(), adjacent.data(), count, hit, Wall::kMeshSlots,
-                                               counts.data());
+  const int found = superquadric_mesh_contacts(local, tri.data(), adjacent_[w].data() + tri_start_[w][q], count, hit,
+                                               Wall::kMeshSlots, counts.data());
   for (int k = 0; k < count; ++k) tally.add(counts[k]);
   for (int k = 0; k < found; ++k) {
     const SurfaceContact& c = hit[k].contact;

@@ -16,6 +16,7 @@
 // to the particle's deepest point (a sphere's radius along the normal, the
 // sphere wall path's convention), and the wall's velocity at the contact
 // point. WallForces owns this part and its history slots.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -68,6 +69,7 @@ class ShapeWallForces {
   bool any_ = false;
   std::vector<std::vector<std::int32_t>> candidates_;        // [wall]: superquadric particles near it
   std::vector<std::vector<std::int32_t>> tri_start_, tris_;  // [wall] mesh: per candidate (CSR), its triangles
+  std::vector<std::vector<std::array<int, 3>>> adjacent_;     // [wall] mesh: beside tris_, each one's neighbours among them
   NarrowPhaseTally tally_;
 };
 
