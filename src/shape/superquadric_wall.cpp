@@ -26,12 +26,10 @@ bool box_clears_plane(const PlacedSuperquadric& s, const Vec3& point, const Vec3
   return dot(s.centre - point, m) >= reach_along(bounding_box(s), m);
 }
 
-// The particle against a plane through `point` with unit normal m towards it.
-SurfaceContact plane_side(const PlacedSuperquadric& s, const Vec3& point, const Vec3& m, SurfaceContact out) {
-  if (box_clears_plane(s, point, m)) return out;
-  Vec3 deepest;
-  const double reach = s.support_and_point_world(-m, deepest);  // how far the particle extends towards the plane
-  out.counts.evaluations += 2;
+// The contact with the plane through `point` (unit normal m towards the
+// particle) from the particle's support along -m: its reach and deepest point.
+SurfaceContact plane_contact(const PlacedSuperquadric& s, const Vec3& point, const Vec3& m, double reach,
+                             const Vec3& deepest, SurfaceContact out) {
   const double overlap = reach - dot(s.centre - point, m);
   if (!(overlap > 0)) return out;
   out.touching = true;
@@ -40,6 +38,15 @@ SurfaceContact plane_side(const PlacedSuperquadric& s, const Vec3& point, const 
   out.particle_point = deepest;
   out.point = out.particle_point + m * overlap;
   return out;
+}
+
+// The particle against a plane through `point` with unit normal m towards it.
+SurfaceContact plane_side(const PlacedSuperquadric& s, const Vec3& point, const Vec3& m, SurfaceContact out) {
+  if (box_clears_plane(s, point, m)) return out;
+  Vec3 deepest;
+  const double reach = s.support_and_point_world(-m, deepest);  // how far the particle extends towards the plane
+  out.counts.evaluations += 2;
+  return plane_contact(s, point, m, reach, deepest, out);
 }
 
 // Where the particle, grown about its centre by sigma = dist / reach, first
@@ -455,20 +462,19 @@ SurfaceContact superquadric_cone_contact(const PlacedSuperquadric& s, const Vec3
   return from_gauge_minimum(s, min_on_circle(s, axis_point + axis * s_rim, ec, v, r_rim, out.counts), 1, out);
 }
 
-SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const Vec3& a, const Vec3& b,
-                                             const Vec3& c) {
-  SurfaceContact out;
-  const Vec3 n = normalized(cross(b - a, c - a));
-  const Vec3 m = side_of(s.centre, a, n);
-  double sigma;
-  const Vec3 y = plane_touch_point(s, a, m, sigma);
-  out.counts.evaluations += 2;
-  if (!(sigma < 1)) return out;
-  // Inside the triangle when y is on the inner side of all three edges.
-  const Vec3 v[3] = {a, b, c};
+namespace {
+
+// Whether y, in the plane of the triangle v (unit normal n), lies in it: on
+// the inner side of all three edges.
+bool in_triangle(const Vec3* v, const Vec3& y, const Vec3& n) {
   bool inside = true;
   for (int k = 0; k < 3 && inside; ++k) inside = dot(cross(v[(k + 1) % 3] - v[k], y - v[k]), n) >= 0;
-  if (inside) return plane_side(s, a, m, out);
+  return inside;
+}
+
+// The particle against the edges and vertices of the triangle v: the
+// smallest gauge over its edges, the feature where it lies.
+SurfaceContact triangle_edges_contact(const PlacedSuperquadric& s, const Vec3* v, SurfaceContact out) {
   GaugeMinimum best;
   int feature = 0;
   for (int k = 0; k < 3; ++k) {
@@ -479,6 +485,22 @@ SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const 
     }
   }
   return from_gauge_minimum(s, best, feature, out);
+}
+
+}  // namespace
+
+SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const Vec3& a, const Vec3& b,
+                                             const Vec3& c) {
+  SurfaceContact out;
+  const Vec3 n = normalized(cross(b - a, c - a));
+  const Vec3 m = side_of(s.centre, a, n);
+  double sigma;
+  const Vec3 y = plane_touch_point(s, a, m, sigma);
+  out.counts.evaluations += 2;
+  if (!(sigma < 1)) return out;
+  const Vec3 v[3] = {a, b, c};
+  if (in_triangle(v, y, n)) return plane_side(s, a, m, out);
+  return triangle_edges_contact(s, v, out);
 }
 
 int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec3, 3>* tri,
@@ -521,9 +543,7 @@ int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec
     }
     f.sigma = dot(s.centre - a, f.m) / f.reach;
     f.y = s.centre + (f.deepest - s.centre) * f.sigma;
-    bool inside = true;
-    for (int e = 0; e < 3 && inside; ++e) inside = dot(cross(tri[k][(e + 1) % 3] - tri[k][e], f.y - tri[k][e]), f.n) >= 0;
-    f.inside = inside;
+    f.inside = in_triangle(tri[k].data(), f.y, f.n);
   }
   // The flat regions holding a face contact: from each such triangle,
   // through neighbours in its plane (a seed's plane, so that a gently curved
@@ -558,32 +578,13 @@ int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec
   for (int k = 0; k < count; ++k) {
     const Face& f = face[k];
     if (!(f.sigma < 1)) continue;
+    if (!f.inside && merged[static_cast<std::size_t>(k)]) continue;  // in a flat region with a face contact
     SurfaceContact c;
-    if (f.inside) {
-      // plane_side's contact, from the support already taken.
-      c.touching = true;
-      c.normal = f.m;
-      c.overlap = f.reach - dot(s.centre - tri[k][0], f.m);
-      c.particle_point = f.deepest;
-      c.point = c.particle_point + f.m * c.overlap;
-      if (!(c.overlap > 0)) continue;
-    } else {
-      if (merged[static_cast<std::size_t>(k)]) continue;  // in a flat region with a face contact
-      GaugeMinimum best;
-      int feature = 0;
-      for (int e = 0; e < 3; ++e) {
-        const GaugeMinimum g = edge_minimum(s, tri[k][e], tri[k][(e + 1) % 3], std::min(best.sigma, 1.0), counts[k]);
-        if (g.sigma < best.sigma) {
-          best = g;
-          feature = g.t <= 0 ? 4 + e : (g.t >= 1 ? 4 + (e + 1) % 3 : 1 + e);
-        }
-      }
-      c = from_gauge_minimum(s, best, feature, c);
-      counts[k].evaluations += c.counts.evaluations;
-      if (!c.touching) continue;
-    }
     c.counts = counts[k];
-    all[found++] = {c, k};
+    // The face: plane_side's contact from the support already taken.
+    c = f.inside ? plane_contact(s, tri[k][0], f.m, f.reach, f.deepest, c) : triangle_edges_contact(s, tri[k].data(), c);
+    counts[k] = c.counts;
+    if (c.touching) all[found++] = {c, k};
   }
   std::stable_sort(all.begin(), all.begin() + found,
                    [](const MeshHit& a, const MeshHit& b) { return a.contact.overlap > b.contact.overlap; });

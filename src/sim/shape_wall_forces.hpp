@@ -1,9 +1,8 @@
 #pragma once
 // Contacts of superquadrics with walls, beside the sphere wall loop (which
 // leaves them out): each analytic primitive through
-// shape/superquadric_primitive.hpp, each mesh wall's triangles through
-// superquadric_mesh_contacts. A superquadric's contacts with one mesh are
-// resolved by superquadric_mesh_contacts: the triangles of a flat region
+// shape/superquadric_primitive.hpp, each mesh wall's candidate triangles
+// together through superquadric_mesh_contacts: the triangles of a flat region
 // (joined through the mesh's neighbours) that holds the particle's face
 // contact give no other (a flat region of many triangles is the analytic
 // plane's one contact, as for spheres, mesh_wall_forces.hpp, and their edges
