@@ -15,15 +15,13 @@ namespace {
 
 constexpr std::uint64_t kLow = 0xffffffffu;
 
-// Every particle's volume-equivalent radius (a sphere's radius), once per
-// step rather than twice per contact (a cube root each), and every
-// superquadric's placement (its rotation matrix from its quaternion), once
-// per step rather than once per pair it is in (four on the settled bed).
-void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<double>& r_eq,
-                  std::vector<PlacedSuperquadric>& placed) {
+// Every particle's ShapeMember (header), once per step: its volume-equivalent
+// radius (a sphere's radius) once rather than twice per contact (a cube root
+// each), and every superquadric's placement (its rotation matrix from its
+// quaternion) once rather than once per pair it is in (four on the settled bed).
+void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<ShapeMember>& members) {
   const std::size_t n = p.size();
-  r_eq.resize(n);
-  placed.resize(n);
+  members.resize(n);
   for_chunks(threads, n, chunk_count(threads, n, kThreadedScanFrom),
              [&](std::size_t, std::size_t from, std::size_t to) {
                // Bodies of one shape share one copy of it: each body keeps its
@@ -31,15 +29,24 @@ void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<
                // then waited on as many cache lines as there are bodies.
                const Superquadric* shared = nullptr;
                for (std::size_t i = from; i < to; ++i) {
+                 ShapeMember& s = members[i];
+                 s.v = p.v[i];
+                 s.omega = p.omega[i];
+                 s.radius = p.radius[i];
+                 s.mass = p.mass[i];
+                 s.species = p.species[i];
+                 s.shaped = p.shaped[i];
                  if (!p.shaped[i]) {
-                   r_eq[i] = p.radius[i];
+                   s.placed = PlacedSuperquadric{nullptr, p.x[i], Mat3::identity()};
+                   s.r_eq = p.radius[i];
                    continue;
                  }
                  const auto k = static_cast<std::size_t>(p.body[i]);
-                 r_eq[i] = b.radius_eq[k];
+                 s.r_eq = b.radius_eq[k];
                  const Superquadric& own = b.superquadric[k];
                  if (!shared || *shared != own) shared = &own;
-                 placed[i] = place(*shared, b.x[k], b.q[k]);
+                 // p.x[i] is the body's centre (a superquadric's particle sits there).
+                 s.placed = place(*shared, p.x[i], b.q[k]);
                }
              });
 }
@@ -97,9 +104,8 @@ void ShapePairForces::remap(const std::vector<std::int64_t>& map) {
 
 template <class Out>
 void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                                     const MaterialTable& m, const double* r_eq, const PlacedSuperquadric* placed,
-                                     Pair* pairs, std::size_t count, double history_dt, Out* results,
-                                     NarrowPhaseTally& tally) {
+                                     const MaterialTable& m, const ShapeMember* members, Pair* pairs,
+                                     std::size_t count, double history_dt, Out* results, NarrowPhaseTally& tally) {
   // The pairs of superquadrics with a warm start wait in a batch for the SIMD
   // lanes (superquadric_contacts); the others are taken at once.
   // Eight lanes' worth at a time, so that both of superquadric_contacts's
@@ -115,7 +121,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
   std::size_t waiting = 0;
   GroupLaws laws;
   auto finish = [&](Pair& pair, const PairContact& c, Out& out) {
-    if (!stage(p, b, shapes, m, r_eq, pair, c, out, staged[waiting])) return;
+    if (!stage(p, b, shapes, m, members, pair, c, out, staged[waiting])) return;
     staged[waiting++].out = &out;
     if (waiting == kStaged) {
       apply_laws<Out>(m, staged, waiting, history_dt, laws);
@@ -156,7 +162,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
   for (std::size_t k = 0; k < count; ++k) {
     Pair& pair = pairs[k];
     // The pairs' records (about 180 bytes each, tens of thousands per step)
-    // and the second members' placements are not in cache when their turn
+    // and the second members' records are not in cache when their turn
     // comes, and the batches' work between two pairs hides the stream from
     // the hardware's prefetcher: asked for a few pairs ahead, the settled
     // superquadric bed's pairs took 5 % less time (6 to 14 % in a slow hour);
@@ -165,18 +171,17 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
       const char* ahead = reinterpret_cast<const char*>(&pairs[k + kAhead]);
       for (std::size_t off = 0; off < sizeof(Pair); off += 64) __builtin_prefetch(ahead + off);
       const auto jn = static_cast<std::size_t>(pairs[k + kAhead / 2].key & kLow);
-      __builtin_prefetch(&p.x[jn]);
-      const char* place_j = reinterpret_cast<const char*>(&placed[jn]);
-      for (std::size_t off = 0; off < sizeof(PlacedSuperquadric); off += 64) __builtin_prefetch(place_j + off);
-      __builtin_prefetch(place_j + sizeof(PlacedSuperquadric) - 1);
+      const char* member_j = reinterpret_cast<const char*>(&members[jn]);
+      for (std::size_t off = 0; off < sizeof(ShapeMember); off += 64) __builtin_prefetch(member_j + off);
     }
     const auto i = static_cast<std::size_t>(pair.key >> 32), j = static_cast<std::size_t>(pair.key & kLow);
-    const double reach = p.radius[i] + p.radius[j];  // bounding spheres
+    const ShapeMember &mi = members[i], &mj = members[j];
+    const double reach = mi.radius + mj.radius;  // bounding spheres
     PairContact c;
-    if (norm2(p.x[i] - p.x[j]) < reach * reach) {
-      const bool si = p.shaped[i], sj = p.shaped[j];
+    if (norm2(mi.placed.centre - mj.placed.centre) < reach * reach) {
+      const bool si = mi.shaped, sj = mj.shaped;
       if (si && sj) {
-        const PlacedSuperquadric &a = placed[i], &c_j = placed[j];
+        const PlacedSuperquadric &a = mi.placed, &c_j = mj.placed;
         // A pair with a normal from the last step goes to the lanes, which
         // test that axis before anything else (the oriented boxes only if it
         // no longer separates the pair).
@@ -195,9 +200,9 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
           tally.add(c.counts);
         }
       } else {
-        const std::size_t q = si ? i : j, o = si ? j : i;  // the superquadric, the sphere
-        sphere_first[spheres] = placed[q];
-        sphere[spheres] = PlacedSphere{p.x[o], p.radius[o]};
+        const ShapeMember &q = si ? mi : mj, &o = si ? mj : mi;  // the superquadric, the sphere
+        sphere_first[spheres] = q.placed;
+        sphere[spheres] = PlacedSphere{o.placed.centre, o.radius};
         sphere_warm[spheres] = &pair.warm;
         sphere_is_i[spheres] = !si;
         sphere_pair[spheres++] = k;
@@ -214,11 +219,13 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
 
 template <class Out>
 bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                            const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c, Out& out,
-                            Staged<Out>& s) {
+                            const MaterialTable& m, const ShapeMember* members, Pair& pair, const PairContact& c,
+                            Out& out, Staged<Out>& s) {
   out.touching = 0;
   const auto i = static_cast<std::size_t>(pair.key >> 32), j = static_cast<std::size_t>(pair.key & kLow);
-  const double reach = p.radius[i] + p.radius[j];
+  const ShapeMember &mi = members[i], &mj = members[j];
+  const Vec3 &xi = mi.placed.centre, &xj = mj.placed.centre;
+  const double reach = mi.radius + mj.radius;
   if (!c.touching) {
     if (pair.touching) pair.history = ContactHistory{};  // ended: forget its history
     pair.touching = 0;
@@ -230,28 +237,17 @@ bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vect
   }
   // The contact begins: its length scale, the centres' distance along the
   // normal at which the bodies would just touch (for spheres r_i + r_j).
-  if (!pair.touching) pair.length = std::max(dot(c.normal, p.x[i] - p.x[j]) / c.growth, 1e-6 * reach);
+  if (!pair.touching) pair.length = std::max(dot(c.normal, xi - xj) / c.growth, 1e-6 * reach);
   pair.touching = 1;
   // The potential's overlap and the factor that makes its force a gradient
   // (header); 1 for two spheres.
   const double delta = (1 - c.growth) * pair.length;
   const double kappa = pair.length * pair.warm.mu * c.gauge_slope;
-  const int sp_i = p.species[i], sp_j = p.species[j];
-  s.law = m.law_id(sp_i, sp_j);
+  s.law = m.law_id(mi.species, mj.species);
   const PairParams& law = m.law(s.law);
   const Vec3 cp = c.point;
-  const Vec3 ri = cp - p.x[i], rj = cp - p.x[j];
-  const double req_i = r_eq[i], req_j = r_eq[j];
-  const bool si = p.shaped[i];
-  // The contact radius follows the superquadric's species (i's when both are).
-  const std::size_t owner = si ? i : j;
-  const std::size_t other = si ? j : i;
-  const Superquadric* sq_owner = &b.superquadric[static_cast<std::size_t>(p.body[owner])];
-  const Superquadric* sq_other = p.shaped[other] ? &b.superquadric[static_cast<std::size_t>(p.body[other])] : nullptr;
-  auto in_body = [&](std::size_t k, const Vec3& x) {
-    return p.shaped[k] ? rotate_inverse(b.q[static_cast<std::size_t>(p.body[k])], x - p.x[k]) : x - p.x[k];
-  };
-  const Vec3 wi = si ? c.point_i : c.point_j, wj = si ? c.point_j : c.point_i;
+  const Vec3 ri = cp - xi, rj = cp - xj;
+  const bool si = mi.shaped;
   ContactGeometry& g = s.g;
   g.normal = c.normal;
   // The law's elastic force at the overlap is kappa times the one at delta
@@ -260,12 +256,24 @@ bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vect
   // time, had been 4 % of the settled superquadric bed's time.
   g.overlap = delta;
   s.kappa = kappa;
-  // The points in the bodies' frames only for a radius from the curvatures.
-  const SpeciesShape& owner_shape = shapes[p.species[owner]];
-  const bool curvature = owner_shape.contact_radius != ContactRadius::VolumeEquivalent;
-  g.r_eff = shape_contact_radius(owner_shape, sq_owner, curvature ? in_body(owner, wi) : Vec3{}, si ? req_i : req_j,
-                                 sq_other, curvature ? in_body(other, wj) : Vec3{}, si ? req_j : req_i);
-  g.m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+  // The contact radius follows the superquadric's species (i's when both are).
+  const ShapeMember &owner = si ? mi : mj, &other = si ? mj : mi;
+  const SpeciesShape& owner_shape = shapes[owner.species];
+  if (owner_shape.contact_radius == ContactRadius::VolumeEquivalent) {
+    g.r_eff = shape_contact_radius(owner_shape, nullptr, {}, owner.r_eq, nullptr, {}, other.r_eq);
+  } else {
+    // The points in the bodies' frames only for a radius from the curvatures.
+    const std::size_t o = si ? i : j, q = si ? j : i;
+    const Superquadric* sq_owner = &b.superquadric[static_cast<std::size_t>(p.body[o])];
+    const Superquadric* sq_other = other.shaped ? &b.superquadric[static_cast<std::size_t>(p.body[q])] : nullptr;
+    auto in_body = [&](std::size_t k, const Vec3& x) {
+      return p.shaped[k] ? rotate_inverse(b.q[static_cast<std::size_t>(p.body[k])], x - p.x[k]) : x - p.x[k];
+    };
+    const Vec3 wi = si ? c.point_i : c.point_j, wj = si ? c.point_j : c.point_i;
+    g.r_eff = shape_contact_radius(owner_shape, sq_owner, in_body(o, wi), owner.r_eq, sq_other, in_body(q, wj),
+                                   other.r_eq);
+  }
+  g.m_eff = mi.mass * mj.mass / (mi.mass + mj.mass);
   // Torques of the tangential force come from the lever arms below, so the
   // law's own (along the normal) are off.
   g.arm_i = 0;
@@ -274,19 +282,19 @@ bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vect
   if (law.rolling == RollingLaw::Epsd) {
     // Ai et al. (2011)'s rolling inertia with each body's arm to its own
     // witness point (a sphere's radius, as the sphere path takes it).
-    const double ii = p.inertia[i] + p.mass[i] * norm2(c.point_i - p.x[i]);
-    const double ij = p.inertia[j] + p.mass[j] * norm2(c.point_j - p.x[j]);
+    const double ii = p.inertia[i] + mi.mass * norm2(c.point_i - xi);
+    const double ij = p.inertia[j] + mj.mass * norm2(c.point_j - xj);
     g.inertia_roll = ii * ij / (ii + ij);
   }
-  g.v_rel = (p.v[i] + cross(p.omega[i], ri)) - (p.v[j] + cross(p.omega[j], rj));
-  g.omega_rel = p.omega[i] - p.omega[j];
+  g.v_rel = (mi.v + cross(mi.omega, ri)) - (mj.v + cross(mj.omega, rj));
+  g.omega_rel = mi.omega - mj.omega;
   s.pair = &pair;
-  s.midway_i = c.midway - p.x[i];
-  s.midway_j = c.midway - p.x[j];
+  s.midway_i = c.midway - xi;
+  s.midway_j = c.midway - xj;
   s.ri = ri;
   s.rj = rj;
   s.point = cp;
-  s.overlap_ratio = c.overlap / std::min(req_i, req_j);
+  s.overlap_ratio = c.overlap / std::min(mi.r_eq, mj.r_eq);
   return true;
 }
 
@@ -350,7 +358,7 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
   const std::size_t n = pairs_.size();
   if (n == 0) return;
   const auto start = std::chrono::steady_clock::now();
-  per_particle(p, b, threads, r_eq_, placed_);
+  per_particle(p, b, threads, members_);
   const int ranges = n > 256 ? std::max(threads, 1) : 1;
   thread_tally_.assign(static_cast<std::size_t>(ranges), NarrowPhaseTally{});
   if (ranges == 1) {
@@ -360,7 +368,7 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
     Result window[kWindow];
     for (std::size_t first = 0; first < n; first += kWindow) {
       const std::size_t count = std::min(kWindow, n - first);
-      evaluate_range(p, b, shapes, m, r_eq_.data(), placed_.data(), pairs_.data() + first, count, history_dt, window,
+      evaluate_range(p, b, shapes, m, members_.data(), pairs_.data() + first, count, history_dt, window,
                      thread_tally_[0]);
       apply(p, first, count, window, stats);
     }
@@ -370,7 +378,7 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
     parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
       const std::size_t lo = n * t / static_cast<std::size_t>(ranges),
                         hi = n * (t + 1) / static_cast<std::size_t>(ranges);
-      evaluate_range(p, b, shapes, m, r_eq_.data(), placed_.data(), pairs_.data() + lo, hi - lo, history_dt,
+      evaluate_range(p, b, shapes, m, members_.data(), pairs_.data() + lo, hi - lo, history_dt,
                      results_.data() + lo, thread_tally_[t]);
     });
     apply(p, 0, n, results_.data(), stats);
@@ -401,10 +409,9 @@ void ShapePairForces::census(const Particles& p, const Bodies& b, const std::vec
   NarrowPhaseTally ignored;
   std::vector<Pair> copies = pairs_;
   std::vector<Detail> results(copies.size());
-  std::vector<double> r_eq;
-  std::vector<PlacedSuperquadric> placed;
-  per_particle(p, b, 1, r_eq, placed);
-  evaluate_range(p, b, shapes, m, r_eq.data(), placed.data(), copies.data(), copies.size(), 0.0, results.data(),
+  std::vector<ShapeMember> members;
+  per_particle(p, b, 1, members);
+  evaluate_range(p, b, shapes, m, members.data(), copies.data(), copies.size(), 0.0, results.data(),
                  ignored);
   for (std::size_t k = 0; k < copies.size(); ++k) {
     const Detail& r = results[k];

@@ -74,6 +74,23 @@ struct NarrowPhaseTally {
   }
 };
 
+// What the shape pairs read of one particle, gathered once per step into
+// one record of three cache lines: the pairs' second members come in no
+// order the prefetcher follows, and read from the particles' own arrays
+// (position, velocity, spin, mass, radius, species, ...) they were a dozen
+// cache misses each, a third of the bookkeeping's time on the settled
+// superquadric bed.
+struct alignas(64) ShapeMember {
+  PlacedSuperquadric placed;  // centre: the particle's position; shape and rotation: superquadrics only
+  Vec3 v, omega;
+  double radius = 0;  // the bounding sphere's (a sphere's own)
+  double r_eq = 0;    // the volume-equivalent sphere's
+  double mass = 0;
+  std::int32_t species = 0;
+  std::uint8_t shaped = 0;
+};
+static_assert(sizeof(ShapeMember) == 192);
+
 class ShapePairForces {
  public:
   // Adds the contact forces of every shape pair to its particles (called
@@ -118,13 +135,11 @@ class ShapePairForces {
   // or Detail), each pair alone (its narrow phase on the SIMD lanes or not,
   // then its law, on the lanes beside others but on its own lane); null
   // history_dt: forces only.
-  // r_eq: every particle's volume-equivalent radius; placed: every
-  // superquadric's placement, by particle.
+  // members: every particle's ShapeMember, by particle.
   template <class Out>
   static void evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                             const MaterialTable& m, const double* r_eq, const PlacedSuperquadric* placed,
-                             Pair* pairs, std::size_t count, double history_dt, Out* results,
-                             NarrowPhaseTally& tally);
+                             const MaterialTable& m, const ShapeMember* members, Pair* pairs, std::size_t count,
+                             double history_dt, Out* results, NarrowPhaseTally& tally);
   // A touching contact between its narrow phase and its law: the law's
   // geometry, and what the torques need.
   template <class Out>
@@ -143,7 +158,7 @@ class ShapePairForces {
   // when the pair does not touch; otherwise its law's input in s.
   template <class Out>
   static bool stage(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
-                    const MaterialTable& m, const double* r_eq, Pair& pair, const PairContact& c, Out& out,
+                    const MaterialTable& m, const ShapeMember* members, Pair& pair, const PairContact& c, Out& out,
                     Staged<Out>& s);
   // The law of staged[0 .. count-1], into their results and histories.
   template <class Out>
@@ -156,8 +171,7 @@ class ShapePairForces {
   std::uint64_t builds_seen_ = ~std::uint64_t{0};
   bool remapped_ = false;  // pairs_ follow a renumbering the list has not been built for yet
   std::vector<Result> results_;  // with more than one thread: every pair's, before they are added
-  std::vector<double> r_eq_;
-  std::vector<PlacedSuperquadric> placed_;
+  std::vector<ShapeMember> members_;
   std::vector<NarrowPhaseTally> thread_tally_;
   NarrowPhaseTally tally_;
 };
