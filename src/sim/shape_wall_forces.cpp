@@ -151,7 +151,25 @@ void ShapeWallForces::compute(std::vector<Wall>& walls, const std::vector<std::s
     const Mat3 to_local = transpose(wall_rotation(wall));  // once per wall, not per particle
     WallSlot* slot = &slots[offset[w]];
     const auto& list = candidates_[w];
+    // The candidates are a sparse subset of the particles (those near the
+    // wall), which the hardware's prefetcher does not follow: their pose and
+    // their history slots are asked for a few candidates ahead.
+    const std::size_t slots_here = wall.mesh ? static_cast<std::size_t>(K) : wall.primitives.size();
+    constexpr std::size_t kAhead = 8;
     for (std::size_t q = 0; q < list.size(); ++q) {
+      if (q + kAhead < list.size()) {
+        const auto a = static_cast<std::size_t>(list[q + kAhead]);
+        const auto ka = static_cast<std::size_t>(p.body[a]);
+        __builtin_prefetch(&p.x[a]);
+        __builtin_prefetch(&b.q[ka]);
+        __builtin_prefetch(&b.superquadric[ka]);
+        __builtin_prefetch(&p.v[a]);
+        __builtin_prefetch(&p.omega[a]);
+        for (std::size_t k = 0; k < slots_here; ++k) {
+          __builtin_prefetch(&slot[k].touching[a]);
+          __builtin_prefetch(&slot[k].hist[a]);
+        }
+      }
       const auto i = static_cast<std::size_t>(list[q]);
       const PairParams& law = m.pair(p.species[i], wall.species);
       Found found[kMaxFound];
