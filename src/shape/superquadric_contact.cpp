@@ -90,12 +90,19 @@ double turned_reach(const PlacedSuperquadric& i, const PlacedSuperquadric& j, co
 double turned_reach(const PlacedSuperquadric&, const PlacedSphere&, const PairWarmStart&) { return 0; }
 
 template <class B>
-bool still_apart(const PlacedSuperquadric& i, const B& j, const PairWarmStart& w, PairContact& out) {
+bool proof_holds(const PlacedSuperquadric& i, const B& j, const PairWarmStart& w) {
   if (!(w.apart_reach > 0)) return false;
+  const double gap = -dot(w.normal_in_i, transpose_times(i.rotation, j.centre - i.centre));
+  const double reach = w.apart_reach * (1 + 1e-9) + turned_reach(i, j, w);
+  return reach <= gap;
+}
+
+template <class B>
+bool still_apart(const PlacedSuperquadric& i, const B& j, const PairWarmStart& w, PairContact& out) {
+  if (!proof_holds(i, j, w)) return false;
   const Vec3& n = w.normal_in_i;
   const double gap = -dot(n, transpose_times(i.rotation, j.centre - i.centre));
   const double reach = w.apart_reach * (1 + 1e-9) + turned_reach(i, j, w);
-  if (!(reach <= gap)) return false;
   out = PairContact{};
   out.normal = i.rotation * n;
   out.growth = gap / reach;
@@ -179,6 +186,12 @@ void contacts_on_lanes(const PlacedSuperquadric* i, const B* j, PairWarmStart* c
 }
 
 }  // namespace
+
+bool lanes_proof_holds(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& warm) {
+  const double reach = i.bounding_radius() + j.bounding_radius();
+  return !(warm.has_midway && warm.growth < 1) && norm2(i.centre - j.centre) < reach * reach &&
+         proof_holds(i, j, warm);
+}
 
 void superquadric_contacts(const PlacedSuperquadric* i, const PlacedSuperquadric* j, PairWarmStart* const* warm,
                            std::size_t count, PairContact* out) {

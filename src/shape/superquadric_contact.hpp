@@ -113,6 +113,12 @@ inline bool lanes_take(const PlacedSuperquadric& i, const PlacedSuperquadric& j,
 inline bool lanes_take(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& warm) {
   return warm.has_normal && i.shape->equal_exponents && !(i.centre == j.centre);
 }
+// Whether superquadric_contacts would find a pair that lanes_take apart at
+// once, without a batch: it was apart at the last step, its bounding spheres
+// overlap, and the lanes' last separation proof still holds (a third of the
+// settled superquadric bed's calls). Such a pair is apart, touching nothing:
+// the caller need not pass it in.
+bool lanes_proof_holds(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& warm);
 // superquadric_contact(i[k], j[k], warm[k]) for k < count, the pairs that
 // lanes_take on the SIMD lanes, kLanes at a time:
 // - those that touched at the last step through the Newton iteration on the

@@ -186,6 +186,15 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
         // test that axis before anything else (the oriented boxes only if it
         // no longer separates the pair).
         if (lanes_take(a, c_j, pair.warm)) {
+          // Still apart by the last step's proof: no batch (the lanes would
+          // find the same at once, counted as one call on the lanes).
+          if (lanes_proof_holds(a, c_j, pair.warm)) {
+            NarrowPhaseCounts apart;
+            apart.on_lanes = true;
+            tally.add(apart);
+            finish(pair, c, results[k]);
+            continue;
+          }
           lane_i[filled] = a;
           lane_j[filled] = c_j;
           lane_warm[filled] = &pair.warm;
