@@ -63,6 +63,7 @@ void ShapeWallForces::build(const std::vector<Wall>& walls, const Particles& p, 
   tri_start_.assign(walls.size(), {});
   tris_.assign(walls.size(), {});
   adjacent_.assign(walls.size(), {});
+  near_.assign(walls.size(), {});
   if (!any_) return;
   for (std::size_t w = 0; w < walls.size(); ++w) {
     const Wall& wall = walls[w];
@@ -92,11 +93,15 @@ void ShapeWallForces::build(const std::vector<Wall>& walls, const Particles& p, 
         list.push_back(static_cast<std::int32_t>(i));
         continue;
       }
-      for (const Primitive& prim : wall.primitives)
-        if (touch(prim, xl, reach)) {
-          list.push_back(static_cast<std::int32_t>(i));
-          break;
-        }
+      // Which of the wall's primitives the particle is near (a box's floor, not
+      // its four sides): contacts_of tests those only.
+      std::uint32_t near = 0;
+      for (std::size_t k = 0; k < wall.primitives.size(); ++k)
+        if (touch(wall.primitives[k], xl, reach)) near |= k < kMaskBits ? 1u << k : ~0u << (kMaskBits - 1);
+      if (near != 0) {
+        list.push_back(static_cast<std::int32_t>(i));
+        near_[w].push_back(near);
+      }
     }
   }
 }
@@ -105,7 +110,11 @@ int ShapeWallForces::contacts_of(const Wall& wall, std::size_t w, std::size_t q,
                                  Found* out, NarrowPhaseTally& tally) const {
   int n = 0;
   if (!wall.mesh) {
+    const std::uint32_t near = near_[w][q];
     for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
+      // A primitive the particle was not near at the lists' build is out of
+      // its reach until the next (as the particles not in the list at all).
+      if (!(near >> std::min(k, kMaskBits - 1) & 1u)) continue;
       const SurfaceContact c = superquadric_touch(wall.primitives[k], local);
       tally.add(c.counts);
       if (c.touching && n < kMaxFound) out[n++] = {c.normal, c.point, c.particle_point, c.overlap, -1, static_cast<int>(k)};

@@ -67,6 +67,10 @@ class ShapeWallForces {
 
   bool any_ = false;
   std::vector<std::vector<std::int32_t>> candidates_;        // [wall]: superquadric particles near it
+  // [wall] analytic: beside candidates_, bit k set for the primitives k the
+  // particle is near (the last bit stands for every primitive from it on).
+  static constexpr std::size_t kMaskBits = 32;
+  std::vector<std::vector<std::uint32_t>> near_;
   std::vector<std::vector<std::int32_t>> tri_start_, tris_;  // [wall] mesh: per candidate (CSR), its triangles
   std::vector<std::vector<std::array<int, 3>>> adjacent_;     // [wall] mesh: beside tris_, each one's neighbours among them
   NarrowPhaseTally tally_;
