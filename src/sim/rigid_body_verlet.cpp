@@ -96,6 +96,9 @@ void RigidBodyVerlet::refresh(const Particles& p, const Bodies& b) {
     weight_mass_[i] = p.body[i] >= 0 ? 0.0 : p.mass[i];
     if (p.body[i] >= 0) members_[fill[p.body[i]]++] = static_cast<std::int32_t>(i);
   }
+  centred_.assign(b.size(), 0);
+  for (std::size_t k = 0; k < b.size(); ++k)
+    centred_[k] = start_[k + 1] - start_[k] == 1 && p.body_offset[static_cast<std::size_t>(members_[start_[k]])] == Vec3{};
   stale_ = false;
 }
 
@@ -106,6 +109,15 @@ const double* RigidBodyVerlet::weight_masses(const Particles& p, const Bodies& b
 }
 
 void RigidBodyVerlet::place(const Bodies& b, Particles& p, std::size_t k) const {
+  if (centred_[k]) {
+    // One particle at the centre (a superquadric): the rotated offset and the
+    // spin's lever arm are zero, and adding them changes nothing.
+    const auto i = static_cast<std::size_t>(members_[start_[k]]);
+    p.x[i] = b.x[k];
+    p.v[i] = b.v[k];
+    p.omega[i] = b.omega[k];
+    return;
+  }
   for (std::int32_t m = start_[k]; m < start_[k + 1]; ++m) {
     const auto i = static_cast<std::size_t>(members_[m]);
     p.x[i] = b.x[k] + rotate(b.q[k], p.body_offset[i]);
@@ -115,6 +127,12 @@ void RigidBodyVerlet::place(const Bodies& b, Particles& p, std::size_t k) const 
 }
 
 void RigidBodyVerlet::set_velocities(const Bodies& b, Particles& p, std::size_t k) const {
+  if (centred_[k]) {
+    const auto i = static_cast<std::size_t>(members_[start_[k]]);
+    p.v[i] = b.v[k];
+    p.omega[i] = b.omega[k];
+    return;
+  }
   for (std::int32_t m = start_[k]; m < start_[k + 1]; ++m) {
     const auto i = static_cast<std::size_t>(members_[m]);
     p.v[i] = b.v[k] + cross(b.omega[k], p.x[i] - b.x[k]);

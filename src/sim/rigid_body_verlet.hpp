@@ -51,6 +51,7 @@ class RigidBodyVerlet {
   bool stale_ = true;
   std::vector<std::int32_t> start_, members_;  // CSR: each body's particle slots
   std::vector<double> weight_mass_;            // [particle]
+  std::vector<std::uint8_t> centred_;          // [body] 1: one particle, at the body's centre
   std::vector<char> moved_;                    // [body]: a particle moved more than half the skin
 };
 
