@@ -187,10 +187,20 @@ void contacts_on_lanes(const PlacedSuperquadric* i, const B* j, PairWarmStart* c
 
 }  // namespace
 
-bool lanes_proof_holds(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& warm) {
+namespace {
+template <class B>
+bool proof_before_batch(const PlacedSuperquadric& i, const B& j, const PairWarmStart& warm) {
   const double reach = i.bounding_radius() + j.bounding_radius();
   return !(warm.has_midway && warm.growth < 1) && norm2(i.centre - j.centre) < reach * reach &&
          proof_holds(i, j, warm);
+}
+}  // namespace
+
+bool lanes_proof_holds(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& warm) {
+  return proof_before_batch(i, j, warm);
+}
+bool lanes_proof_holds(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& warm) {
+  return proof_before_batch(i, j, warm);
 }
 
 void superquadric_contacts(const PlacedSuperquadric* i, const PlacedSuperquadric* j, PairWarmStart* const* warm,

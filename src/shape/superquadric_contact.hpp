@@ -119,6 +119,7 @@ inline bool lanes_take(const PlacedSuperquadric& i, const PlacedSphere& j, const
 // settled superquadric bed's calls). Such a pair is apart, touching nothing:
 // the caller need not pass it in.
 bool lanes_proof_holds(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& warm);
+bool lanes_proof_holds(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& warm);
 // superquadric_contact(i[k], j[k], warm[k]) for k < count, the pairs that
 // lanes_take on the SIMD lanes, kLanes at a time:
 // - those that touched at the last step through the Newton iteration on the

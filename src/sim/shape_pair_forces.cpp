@@ -210,8 +210,16 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
         }
       } else {
         const ShapeMember &q = si ? mi : mj, &o = si ? mj : mi;  // the superquadric, the sphere
+        const PlacedSphere ball{o.placed.centre, o.radius};
+        if (lanes_take(q.placed, ball, pair.warm) && lanes_proof_holds(q.placed, ball, pair.warm)) {
+          NarrowPhaseCounts apart;  // as above
+          apart.on_lanes = true;
+          tally.add(apart);
+          finish(pair, c, results[k]);
+          continue;
+        }
         sphere_first[spheres] = q.placed;
-        sphere[spheres] = PlacedSphere{o.placed.centre, o.radius};
+        sphere[spheres] = ball;
         sphere_warm[spheres] = &pair.warm;
         sphere_is_i[spheres] = !si;
         sphere_pair[spheres++] = k;
