@@ -10,6 +10,11 @@ namespace demix {
 namespace {
 
 namespace br = body_rotation;
+
+// +0 in every component (not -0: rotated, -0 need not stay +0).
+bool is_positive_zero(const Vec3& v) {
+  return v == Vec3{} && !std::signbit(v.x) && !std::signbit(v.y) && !std::signbit(v.z);
+}
 using Quat4 = std::array<double, 4>;
 
 // Bodies are independent: a thread per range of bodies gives the same
@@ -98,7 +103,7 @@ void RigidBodyVerlet::refresh(const Particles& p, const Bodies& b) {
   }
   centred_.assign(b.size(), 0);
   for (std::size_t k = 0; k < b.size(); ++k)
-    centred_[k] = start_[k + 1] - start_[k] == 1 && p.body_offset[static_cast<std::size_t>(members_[start_[k]])] == Vec3{};
+    centred_[k] = start_[k + 1] - start_[k] == 1 && is_positive_zero(p.body_offset[static_cast<std::size_t>(members_[start_[k]])]);
   stale_ = false;
 }
 
@@ -110,11 +115,13 @@ const double* RigidBodyVerlet::weight_masses(const Particles& p, const Bodies& b
 
 void RigidBodyVerlet::place(const Bodies& b, Particles& p, std::size_t k) const {
   if (centred_[k]) {
-    // One particle at the centre (a superquadric): the rotated offset and the
-    // spin's lever arm are zero, and adding them changes nothing.
+    // One particle at the centre (a superquadric): its offset, rotated, is
+    // +0 in every component, and so is its lever arm p.x - b.x. Adding those
+    // zeros, as the general loop does, keeps the general loop's bits (+0
+    // turns a -0 coordinate into +0); only the rotation is left out.
     const auto i = static_cast<std::size_t>(members_[start_[k]]);
-    p.x[i] = b.x[k];
-    p.v[i] = b.v[k];
+    p.x[i] = b.x[k] + Vec3{};
+    p.v[i] = b.v[k] + cross(b.omega[k], Vec3{});
     p.omega[i] = b.omega[k];
     return;
   }
@@ -129,7 +136,7 @@ void RigidBodyVerlet::place(const Bodies& b, Particles& p, std::size_t k) const 
 void RigidBodyVerlet::set_velocities(const Bodies& b, Particles& p, std::size_t k) const {
   if (centred_[k]) {
     const auto i = static_cast<std::size_t>(members_[start_[k]]);
-    p.v[i] = b.v[k];
+    p.v[i] = b.v[k] + cross(b.omega[k], Vec3{});  // as place()
     p.omega[i] = b.omega[k];
     return;
   }
