@@ -117,7 +117,8 @@ inline bool lanes_take(const PlacedSuperquadric& i, const PlacedSphere& j, const
 // once, without a batch: it was apart at the last step, its bounding spheres
 // overlap, and the lanes' last separation proof still holds (a third of the
 // settled superquadric bed's calls). Such a pair is apart, touching nothing:
-// the caller need not pass it in.
+// the caller need not pass it in. Asked only of pairs that lanes_take (the
+// caller checks that first, as superquadric_contacts does).
 bool lanes_proof_holds(const PlacedSuperquadric& i, const PlacedSuperquadric& j, const PairWarmStart& warm);
 bool lanes_proof_holds(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& warm);
 // superquadric_contact(i[k], j[k], warm[k]) for k < count, the pairs that

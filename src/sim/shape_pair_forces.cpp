@@ -19,7 +19,11 @@ constexpr std::uint64_t kLow = 0xffffffffu;
 // radius (a sphere's radius) once rather than twice per contact (a cube root
 // each), and every superquadric's placement (its rotation matrix from its
 // quaternion) once rather than once per pair it is in (four on the settled bed).
-void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<ShapeMember>& members) {
+// Only the particles in some shape pair (in_pairs, by particle) get theirs: a
+// bed of many spheres and a few superquadrics writes a record for the spheres
+// beside the superquadrics only.
+void per_particle(const Particles& p, const Bodies& b, int threads, const std::vector<std::uint8_t>& in_pairs,
+                  std::vector<ShapeMember>& members) {
   const std::size_t n = p.size();
   members.resize(n);
   for_chunks(threads, n, chunk_count(threads, n, kThreadedScanFrom),
@@ -29,6 +33,7 @@ void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<
                // then waited on as many cache lines as there are bodies.
                const Superquadric* shared = nullptr;
                for (std::size_t i = from; i < to; ++i) {
+                 if (i >= in_pairs.size() || !in_pairs[i]) continue;
                  ShapeMember& s = members[i];
                  s.v = p.v[i];
                  s.omega = p.omega[i];
@@ -45,7 +50,9 @@ void per_particle(const Particles& p, const Bodies& b, int threads, std::vector<
                  s.r_eq = b.radius_eq[k];
                  const Superquadric& own = b.superquadric[k];
                  if (!shared || *shared != own) shared = &own;
-                 // p.x[i] is the body's centre (a superquadric's particle sits there).
+                 // p.x[i] is the body's centre, b.x[k] + 0 (RigidBodyVerlet::place: the
+                 // same number, a zero coordinate's sign aside), which stage() takes
+                 // as the pair's lever arms' origin too.
                  s.placed = place(*shared, p.x[i], b.q[k]);
                }
              });
@@ -78,6 +85,17 @@ void ShapePairForces::follow(const NeighborList& nlist) {
     next[k].key = keys[k];
   }
   pairs_ = std::move(next);
+  mark_members();
+}
+
+void ShapePairForces::mark_members() {
+  std::size_t n = 0;
+  for (const Pair& q : pairs_) n = std::max<std::size_t>(n, (q.key & kLow) + 1);  // j > i
+  in_pairs_.assign(n, 0);
+  for (const Pair& q : pairs_) {
+    in_pairs_[q.key >> 32] = 1;
+    in_pairs_[q.key & kLow] = 1;
+  }
 }
 
 void ShapePairForces::remap(const std::vector<std::int64_t>& map) {
@@ -97,6 +115,7 @@ void ShapePairForces::remap(const std::vector<std::int64_t>& map) {
   }
   std::sort(kept.begin(), kept.end(), [](const Pair& l, const Pair& r) { return l.key < r.key; });
   pairs_ = std::move(kept);
+  mark_members();
   // The list is rebuilt next (its remap invalidated it); until then no keys
   // are matched against it.
   remapped_ = true;
@@ -280,15 +299,16 @@ bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vect
     g.r_eff = shape_contact_radius(owner_shape, nullptr, {}, owner.r_eq, nullptr, {}, other.r_eq);
   } else {
     // The points in the bodies' frames only for a radius from the curvatures.
-    const std::size_t o = si ? i : j, q = si ? j : i;
-    const Superquadric* sq_owner = &b.superquadric[static_cast<std::size_t>(p.body[o])];
-    const Superquadric* sq_other = other.shaped ? &b.superquadric[static_cast<std::size_t>(p.body[q])] : nullptr;
+    const std::size_t owner_k = si ? i : j, other_k = si ? j : i;
+    const Superquadric* sq_owner = &b.superquadric[static_cast<std::size_t>(p.body[owner_k])];
+    const Superquadric* sq_other =
+        other.shaped ? &b.superquadric[static_cast<std::size_t>(p.body[other_k])] : nullptr;
     auto in_body = [&](std::size_t k, const Vec3& x) {
       return p.shaped[k] ? rotate_inverse(b.q[static_cast<std::size_t>(p.body[k])], x - p.x[k]) : x - p.x[k];
     };
     const Vec3 wi = si ? c.point_i : c.point_j, wj = si ? c.point_j : c.point_i;
-    g.r_eff = shape_contact_radius(owner_shape, sq_owner, in_body(o, wi), owner.r_eq, sq_other, in_body(q, wj),
-                                   other.r_eq);
+    g.r_eff = shape_contact_radius(owner_shape, sq_owner, in_body(owner_k, wi), owner.r_eq, sq_other,
+                                   in_body(other_k, wj), other.r_eq);
   }
   g.m_eff = mi.mass * mj.mass / (mi.mass + mj.mass);
   // Torques of the tangential force come from the lever arms below, so the
@@ -375,7 +395,7 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
   const std::size_t n = pairs_.size();
   if (n == 0) return;
   const auto start = std::chrono::steady_clock::now();
-  per_particle(p, b, threads, members_);
+  per_particle(p, b, threads, in_pairs_, members_);
   const int ranges = n > 256 ? std::max(threads, 1) : 1;
   thread_tally_.assign(static_cast<std::size_t>(ranges), NarrowPhaseTally{});
   if (ranges == 1) {
@@ -427,7 +447,7 @@ void ShapePairForces::census(const Particles& p, const Bodies& b, const std::vec
   std::vector<Pair> copies = pairs_;
   std::vector<Detail> results(copies.size());
   std::vector<ShapeMember> members;
-  per_particle(p, b, 1, members);
+  per_particle(p, b, 1, in_pairs_, members);
   evaluate_range(p, b, shapes, m, members.data(), copies.data(), copies.size(), 0.0, results.data(),
                  ignored);
   for (std::size_t k = 0; k < copies.size(); ++k) {
@@ -450,6 +470,7 @@ void ShapePairForces::load(BinaryReader& r) {
   r.get(builds_seen_);
   r.get(remapped_);
   r.get(tally_);
+  mark_members();
 }
 
 }  // namespace demix

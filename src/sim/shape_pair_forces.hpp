@@ -172,6 +172,8 @@ class ShapePairForces {
   bool remapped_ = false;  // pairs_ follow a renumbering the list has not been built for yet
   std::vector<Result> results_;  // with more than one thread: every pair's, before they are added
   std::vector<ShapeMember> members_;
+  std::vector<std::uint8_t> in_pairs_;  // [particle] 1: in some pair of pairs_ (its member record is needed)
+  void mark_members();
   std::vector<NarrowPhaseTally> thread_tally_;
   NarrowPhaseTally tally_;
 };
