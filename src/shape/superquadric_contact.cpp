@@ -89,22 +89,21 @@ double turned_reach(const PlacedSuperquadric& i, const PlacedSuperquadric& j, co
 }
 double turned_reach(const PlacedSuperquadric&, const PlacedSphere&, const PairWarmStart&) { return 0; }
 
+// The proof's gap and reach along its axis at the bodies' new poses.
 template <class B>
-bool proof_holds(const PlacedSuperquadric& i, const B& j, const PairWarmStart& w) {
+bool proof_holds(const PlacedSuperquadric& i, const B& j, const PairWarmStart& w, double& gap, double& reach) {
   if (!(w.apart_reach > 0)) return false;
-  const double gap = -dot(w.normal_in_i, transpose_times(i.rotation, j.centre - i.centre));
-  const double reach = w.apart_reach * (1 + 1e-9) + turned_reach(i, j, w);
+  gap = -dot(w.normal_in_i, transpose_times(i.rotation, j.centre - i.centre));
+  reach = w.apart_reach * (1 + 1e-9) + turned_reach(i, j, w);
   return reach <= gap;
 }
 
 template <class B>
 bool still_apart(const PlacedSuperquadric& i, const B& j, const PairWarmStart& w, PairContact& out) {
-  if (!proof_holds(i, j, w)) return false;
-  const Vec3& n = w.normal_in_i;
-  const double gap = -dot(n, transpose_times(i.rotation, j.centre - i.centre));
-  const double reach = w.apart_reach * (1 + 1e-9) + turned_reach(i, j, w);
+  double gap, reach;
+  if (!proof_holds(i, j, w, gap, reach)) return false;
   out = PairContact{};
-  out.normal = i.rotation * n;
+  out.normal = i.rotation * w.normal_in_i;
   out.growth = gap / reach;
   out.counts.on_lanes = true;
   return true;
@@ -191,8 +190,9 @@ namespace {
 template <class B>
 bool proof_before_batch(const PlacedSuperquadric& i, const B& j, const PairWarmStart& warm) {
   const double reach = i.bounding_radius() + j.bounding_radius();
+  double gap, proof_reach;
   return !(warm.has_midway && warm.growth < 1) && norm2(i.centre - j.centre) < reach * reach &&
-         proof_holds(i, j, warm);
+         proof_holds(i, j, warm, gap, proof_reach);
 }
 }  // namespace
 

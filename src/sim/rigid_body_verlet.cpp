@@ -10,12 +10,12 @@ namespace demix {
 namespace {
 
 namespace br = body_rotation;
+using Quat4 = std::array<double, 4>;
 
 // +0 in every component (not -0: rotated, -0 need not stay +0).
 bool is_positive_zero(const Vec3& v) {
   return v == Vec3{} && !std::signbit(v.x) && !std::signbit(v.y) && !std::signbit(v.z);
 }
-using Quat4 = std::array<double, 4>;
 
 // Bodies are independent: a thread per range of bodies gives the same
 // numbers as one thread.
@@ -103,7 +103,8 @@ void RigidBodyVerlet::refresh(const Particles& p, const Bodies& b) {
   }
   centred_.assign(b.size(), 0);
   for (std::size_t k = 0; k < b.size(); ++k)
-    centred_[k] = start_[k + 1] - start_[k] == 1 && is_positive_zero(p.body_offset[static_cast<std::size_t>(members_[start_[k]])]);
+    centred_[k] = start_[k + 1] - start_[k] == 1 &&
+                  is_positive_zero(p.body_offset[static_cast<std::size_t>(members_[start_[k]])]);
   stale_ = false;
 }
 

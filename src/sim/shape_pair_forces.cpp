@@ -160,6 +160,15 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
     }
     filled = 0;
   };
+  // A pair still apart by the last step's proof (lanes_proof_holds): no
+  // batch; the lanes would find the same at once, counted as one call there.
+  const PairContact apart{};
+  auto finish_apart = [&](Pair& pair, Out& out) {
+    NarrowPhaseCounts counts;
+    counts.on_lanes = true;
+    tally.add(counts);
+    finish(pair, apart, out);
+  };
   // Superquadrics with spheres, the same way (the superquadric first; swapped
   // back where the sphere is the pair's i).
   thread_local PlacedSuperquadric sphere_first[kBlock];
@@ -205,13 +214,8 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
         // test that axis before anything else (the oriented boxes only if it
         // no longer separates the pair).
         if (lanes_take(a, c_j, pair.warm)) {
-          // Still apart by the last step's proof: no batch (the lanes would
-          // find the same at once, counted as one call on the lanes).
           if (lanes_proof_holds(a, c_j, pair.warm)) {
-            NarrowPhaseCounts apart;
-            apart.on_lanes = true;
-            tally.add(apart);
-            finish(pair, c, results[k]);
+            finish_apart(pair, results[k]);
             continue;
           }
           lane_i[filled] = a;
@@ -231,10 +235,7 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
         const ShapeMember &q = si ? mi : mj, &o = si ? mj : mi;  // the superquadric, the sphere
         const PlacedSphere ball{o.placed.centre, o.radius};
         if (lanes_take(q.placed, ball, pair.warm) && lanes_proof_holds(q.placed, ball, pair.warm)) {
-          NarrowPhaseCounts apart;  // as above
-          apart.on_lanes = true;
-          tally.add(apart);
-          finish(pair, c, results[k]);
+          finish_apart(pair, results[k]);
           continue;
         }
         sphere_first[spheres] = q.placed;

@@ -131,6 +131,8 @@ class ShapePairForces {
   // Follow the neighbour list's last build: its shape pairs, with the
   // history of those that were there before.
   void follow(const NeighborList& nlist);
+  // in_pairs_ from pairs_ (whenever pairs_ changes: follow, remap, load).
+  void mark_members();
   // The contacts of pairs[0 .. count-1] into results[0 .. count-1] (Result
   // or Detail), each pair alone (its narrow phase on the SIMD lanes or not,
   // then its law, on the lanes beside others but on its own lane); null
@@ -173,7 +175,6 @@ class ShapePairForces {
   std::vector<Result> results_;  // with more than one thread: every pair's, before they are added
   std::vector<ShapeMember> members_;
   std::vector<std::uint8_t> in_pairs_;  // [particle] 1: in some pair of pairs_ (its member record is needed)
-  void mark_members();
   std::vector<NarrowPhaseTally> thread_tally_;
   NarrowPhaseTally tally_;
 };
