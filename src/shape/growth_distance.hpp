@@ -227,6 +227,23 @@ inline void apart_on_axis(const Mat3& rot, const Vec3& n, double hsum, double ga
   }
 }
 
+// The warm start after a solution (x the midway point, mu the multiplier, n
+// the normal, all in a's frame; sigma sigma*): the next call starts there,
+// moved on by this call's change when the pair touched at both (drift).
+inline void remember_solution(const Vec3& x, double mu, const Vec3& n, double sigma, bool touching,
+                              PairWarmStart& warm) {
+  const bool continued = warm.has_midway && warm.growth < 1 && touching;
+  const Vec3 d = continued ? x - warm.midway_in_i : Vec3{};
+  for (int k = 0; k < 3; ++k) warm.drift[k] = static_cast<float>(d[k]);
+  warm.mu_drift = continued ? static_cast<float>(mu - warm.mu) : 0.0f;
+  warm.has_midway = warm.has_normal = true;
+  warm.apart_reach = 0;
+  warm.midway_in_i = x;
+  warm.normal_in_i = n;
+  warm.mu = mu;
+  warm.growth = sigma;
+}
+
 // The contact from local_contact()'s c at the midway point x (a's frame) in
 // the world; the warm start keeps the solution.
 inline void place_contact(const PlacedSuperquadric& a_world, const Vec3& x, double mu, const LocalContactT<double>& c,
@@ -243,18 +260,7 @@ inline void place_contact(const PlacedSuperquadric& a_world, const Vec3& x, doub
   out.point_j = a_world.centre + rot * c.pb;
   out.overlap = c.overlap;
   out.point = a_world.centre + rot * c.point;
-  if (warm) {
-    const bool continued = warm->has_midway && warm->growth < 1 && out.touching;
-    const Vec3 d = continued ? x - warm->midway_in_i : Vec3{};
-    for (int k = 0; k < 3; ++k) warm->drift[k] = static_cast<float>(d[k]);
-    warm->mu_drift = continued ? static_cast<float>(mu - warm->mu) : 0.0f;
-    warm->has_midway = warm->has_normal = true;
-    warm->apart_reach = 0;
-    warm->midway_in_i = x;
-    warm->normal_in_i = n;
-    warm->mu = mu;
-    warm->growth = sigma;
-  }
+  if (warm) remember_solution(x, mu, n, sigma, out.touching, *warm);
 }
 
 // The contact from a solution in the body frame of superquadric a_world

@@ -289,7 +289,7 @@ void separation_impl(const LanePair* pairs, const Vec3* normals, int count, doub
 }
 
 template <class B>
-void solve_impl(const LanePair* pairs, int count, LaneSolution* out) {
+void solve_impl(const LanePair* pairs, int count, LaneSolutions& out) {
   const LocalLanes a = LocalLanes::load(pairs, count);
   const B b = B::load(pairs, count);
   // The step cap and the positions' scale against the multiplier, as in solve().
@@ -376,21 +376,15 @@ void solve_impl(const LanePair* pairs, int count, LaneSolution* out) {
     s.converged = (accepted && trial.converged) || (!accepted && s.converged);
     active = active && accepted && !s.converged;
   }
-  const LaneMask solved = s.converged && !failed;
+  out.solved = s.converged && !failed;
+  out.x = s.x;
+  out.mu = s.mu;
   // The contact's normal, witness points and point on the lanes (the
   // lanes that did not solve get numbers nobody reads): one pair at a time,
   // its chain of square roots and divisions was 8 % of the settled bed's time.
-  const LocalContactT<Lanes> c = local_contact<Lanes>(b.centre, s.x, s.a.value, s.b.value, s.a.grad, s.b.grad);
-  for (int l = 0; l < count; ++l) {
-    LaneSolution& o = out[l];
-    o.solved = solved[l];
-    o.x = {s.x.x[l], s.x.y[l], s.x.z[l]};
-    o.mu = s.mu[l];
-    auto at = [l](const V3& v) { return Vec3{v.x[l], v.y[l], v.z[l]}; };
-    o.local = {at(c.normal), c.sigma[l], at(c.pa), at(c.pb), c.overlap[l], at(c.point), c.slope[l]};
-    o.iterations = static_cast<int>(iterations[l]);
-    o.evaluations = static_cast<int>(evaluations[l]);
-  }
+  out.local = local_contact<Lanes>(b.centre, s.x, s.a.value, s.b.value, s.a.grad, s.b.grad);
+  out.iterations = iterations;
+  out.evaluations = evaluations;
 }
 
 }  // namespace
@@ -402,7 +396,7 @@ void separation_on_lanes(const LanePair* pairs, const Vec3* normals, int count, 
     separation_impl<PlacedLanes>(pairs, normals, count, hsum, gap);
 }
 
-void solve_on_lanes(const LanePair* pairs, int count, LaneSolution* out) {
+void solve_on_lanes(const LanePair* pairs, int count, LaneSolutions& out) {
   if (pairs[0].b_radius > 0)
     solve_impl<SphereLanes>(pairs, count, out);
   else

@@ -40,18 +40,20 @@ struct LanePair {
   double mu = 0.5;
 };
 
-struct LaneSolution {
-  bool solved = false;  // converged on the lanes; otherwise the scalar solver takes the pair
-  Vec3 x;               // the midway point, in a's frame
-  double mu = 0.5;
-  LocalContactT<double> local;      // the contact in a's frame there (local_contact)
-  int iterations = 0, evaluations = 0;
+// The solutions of a batch, on the lanes (lane l for pairs[l], l < count;
+// the padding lanes repeat the last pair).
+struct LaneSolutions {
+  LaneMask solved;  // converged on the lanes; otherwise the scalar solver takes the pair
+  Vec3T<Lanes> x;   // the midway point, in a's frame
+  Lanes mu;
+  LocalContactT<Lanes> local;  // the contact in a's frame there (local_contact)
+  Lanes iterations, evaluations;
 };
 
 // Solves pairs[0 .. count-1], count <= kLanes; every superquadric has equal
 // exponents (n1 = n2), and the second bodies of one call are all
 // superquadrics or all spheres.
-void solve_on_lanes(const LanePair* pairs, int count, LaneSolution* out);
+void solve_on_lanes(const LanePair* pairs, int count, LaneSolutions& out);
 
 // The separating-axis test of solve() on the lanes, for pairs apart at the
 // last step: on the last step's normal n (a's frame, from b towards a) the

@@ -116,35 +116,88 @@ void record_proof(const PlacedSuperquadric& i, const PlacedSuperquadric& j, doub
 }
 void record_proof(const PlacedSuperquadric&, const PlacedSphere&, double hsum, PairWarmStart& w) { w.apart_reach = hsum; }
 
+using V3 = Vec3T<Lanes>;
+
+// touching_on_lanes (header): the lanes' solutions placed in the world as
+// place_contact places one (the same operations in the same order, so the
+// same bits), the warm starts updated as it updates them.
+template <class B>
+void touching_impl(const PlacedSuperquadric* const* i, const B* const* j, PairWarmStart* const* warm, int count,
+                   TouchingLanes& out) {
+  thread_local growth::LanePair lanes[kLanes];
+  for (int l = 0; l < count; ++l) fill_lane_pair(*i[l], *j[l], *warm[l], lanes[l]);
+  growth::LaneSolutions s;
+  growth::solve_on_lanes(lanes, count, s);
+  auto pick = [count](std::size_t l) { return std::min(static_cast<int>(l), count - 1); };
+  Lanes rot[3][3];
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) rot[r][c] = Lanes([&](auto l) { return i[pick(l)]->rotation(r, c); });
+  const V3 centre = gather_lanes([&](std::size_t l) { return &i[pick(l)]->centre; });
+  auto turn = [&](const V3& v) {  // Mat3 * Vec3's order
+    return V3{rot[0][0] * v.x + rot[0][1] * v.y + rot[0][2] * v.z, rot[1][0] * v.x + rot[1][1] * v.y + rot[1][2] * v.z,
+              rot[2][0] * v.x + rot[2][1] * v.y + rot[2][2] * v.z};
+  };
+  const growth::LocalContactT<Lanes>& c = s.local;
+  out.count = count;
+  out.solved = s.solved;
+  out.normal = turn(c.normal);
+  out.midway = centre + turn(s.x);
+  out.growth = c.sigma;
+  out.slope = c.slope;
+  out.point_i = centre + turn(c.pa);
+  out.point_j = centre + turn(c.pb);
+  out.overlap = c.overlap;
+  out.point = centre + turn(c.point);
+  for (int l = 0; l < count; ++l) {
+    NarrowPhaseCounts& counts = out.counts[l];
+    const int iterations = static_cast<int>(s.iterations[l]), evaluations = static_cast<int>(s.evaluations[l]);
+    if (!s.solved[l]) {
+      // From the same warm start: the lanes left it alone.
+      PairContact& f = out.fallback[l];
+      f = scalar_contact(*i[l], *j[l], warm[l]);
+      f.counts.iterations += iterations;
+      f.counts.evaluations += evaluations;
+      counts = f.counts;
+      continue;
+    }
+    counts = NarrowPhaseCounts{};
+    counts.iterations = iterations;
+    counts.evaluations = evaluations;
+    counts.on_lanes = true;
+    const double sigma = c.sigma[l];
+    growth::remember_solution({s.x.x[l], s.x.y[l], s.x.z[l]}, s.mu[l], {c.normal.x[l], c.normal.y[l], c.normal.z[l]},
+                              sigma, sigma < 1, *warm[l]);
+  }
+}
+
 template <class B>
 void contacts_on_lanes(const PlacedSuperquadric* i, const B* j, PairWarmStart* const* warm, std::size_t count,
                        PairContact* out) {
   // Two batches: pairs that touched at the last step (Newton on the lanes),
   // pairs that were apart (the separating axis on the lanes).
-  struct Batch {
+  struct {
+    std::size_t which[kLanes];
+    int filled = 0;
+  } touching;
+  struct {
     growth::LanePair pair[kLanes];
     Vec3 normal[kLanes];
     std::size_t which[kLanes];
     int filled = 0;
-  } touching, apart;
+  } apart;
   auto flush_touching = [&] {
-    growth::LaneSolution solution[kLanes];
-    growth::solve_on_lanes(touching.pair, touching.filled, solution);
+    const PlacedSuperquadric* first[kLanes];
+    const B* second[kLanes];
+    PairWarmStart* warms[kLanes];
     for (int l = 0; l < touching.filled; ++l) {
       const std::size_t k = touching.which[l];
-      const growth::LaneSolution& s = solution[l];
-      if (!s.solved) {
-        out[k] = scalar_contact(i[k], j[k], warm[k]);  // from the same warm start: the lanes left it alone
-        out[k].counts.iterations += s.iterations;
-        out[k].counts.evaluations += s.evaluations;
-        continue;
-      }
-      out[k] = PairContact{};
-      out[k].counts.iterations = s.iterations;
-      out[k].counts.evaluations = s.evaluations;
-      out[k].counts.on_lanes = true;
-      growth::place_contact(i[k], s.x, s.mu, s.local, false, warm[k], out[k]);
+      first[l] = &i[k];
+      second[l] = &j[k];
+      warms[l] = warm[k];
     }
+    thread_local TouchingLanes solved;
+    touching_impl(first, second, warms, touching.filled, solved);
+    for (int l = 0; l < touching.filled; ++l) out[touching.which[l]] = solved.contact(l);
     touching.filled = 0;
   };
   auto flush_apart = [&] {
@@ -172,13 +225,16 @@ void contacts_on_lanes(const PlacedSuperquadric* i, const B* j, PairWarmStart* c
       out[k] = scalar_contact(i[k], j[k], warm[k]);
       continue;
     }
-    const bool was_touching = warm[k]->has_midway && warm[k]->growth < 1;
-    if (!was_touching && still_apart(i[k], j[k], *warm[k], out[k])) continue;
-    Batch& batch = was_touching ? touching : apart;
-    fill_lane_pair(i[k], j[k], *warm[k], batch.pair[batch.filled]);
-    batch.normal[batch.filled] = warm[k]->normal_in_i;
-    batch.which[batch.filled++] = k;
-    if (batch.filled == static_cast<int>(kLanes)) was_touching ? flush_touching() : flush_apart();
+    if (touched_last_step(*warm[k])) {
+      touching.which[touching.filled++] = k;
+      if (touching.filled == static_cast<int>(kLanes)) flush_touching();
+      continue;
+    }
+    if (still_apart(i[k], j[k], *warm[k], out[k])) continue;
+    fill_lane_pair(i[k], j[k], *warm[k], apart.pair[apart.filled]);
+    apart.normal[apart.filled] = warm[k]->normal_in_i;
+    apart.which[apart.filled++] = k;
+    if (apart.filled == static_cast<int>(kLanes)) flush_apart();
   }
   if (touching.filled > 0) flush_touching();
   if (apart.filled > 0) flush_apart();
@@ -201,6 +257,32 @@ bool lanes_proof_holds(const PlacedSuperquadric& i, const PlacedSuperquadric& j,
 }
 bool lanes_proof_holds(const PlacedSuperquadric& i, const PlacedSphere& j, const PairWarmStart& warm) {
   return proof_before_batch(i, j, warm);
+}
+
+PairContact TouchingLanes::contact(int l) const {
+  if (!solved[l]) return fallback[l];
+  PairContact c;
+  c.growth = growth[l];
+  c.touching = c.growth < 1;
+  auto at = [l](const Vec3T<Lanes>& v) { return Vec3{v.x[l], v.y[l], v.z[l]}; };
+  c.normal = at(normal);
+  c.midway = at(midway);
+  c.gauge_slope = slope[l];
+  c.point_i = at(point_i);
+  c.point_j = at(point_j);
+  c.overlap = overlap[l];
+  c.point = at(point);
+  c.counts = counts[l];
+  return c;
+}
+
+void touching_on_lanes(const PlacedSuperquadric* const* i, const PlacedSuperquadric* const* j,
+                       PairWarmStart* const* warm, int count, TouchingLanes& out) {
+  touching_impl(i, j, warm, count, out);
+}
+void touching_on_lanes(const PlacedSuperquadric* const* i, const PlacedSphere* const* j, PairWarmStart* const* warm,
+                       int count, TouchingLanes& out) {
+  touching_impl(i, j, warm, count, out);
 }
 
 void superquadric_contacts(const PlacedSuperquadric* i, const PlacedSuperquadric* j, PairWarmStart* const* warm,

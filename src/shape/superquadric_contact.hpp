@@ -44,6 +44,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "core/lanes.hpp"
 #include "shape/convex_body.hpp"
 #include "shape/oriented_box.hpp"
 
@@ -137,6 +138,34 @@ void superquadric_contacts(const PlacedSuperquadric* i, const PlacedSuperquadric
 // same way (a sphere's axis test needs no oriented boxes).
 void superquadric_sphere_contacts(const PlacedSuperquadric* i, const PlacedSphere* j, PairWarmStart* const* warm,
                                   std::size_t count, PairContact* out);
+
+// The contacts of pairs that touched at the last step, solved on the SIMD
+// lanes and left there, in the world, for a caller that takes them on to the
+// contact law on the lanes (sim/shape_pair_forces.cpp) without a PairContact
+// per pair. Lane l < count is pair l; the padding lanes repeat the last pair.
+// The numbers are superquadric_contacts' to the last bit.
+struct TouchingLanes {
+  int count = 0;
+  LaneMask solved;  // solved on the lanes: the fields below; otherwise fallback[l]
+  Vec3T<Lanes> normal, midway, point, point_i, point_j;  // as PairContact's
+  Lanes growth, overlap, slope;                           // sigma*, delta, gauge_slope
+  NarrowPhaseCounts counts[kLanes];
+  PairContact fallback[kLanes];  // the lanes not solved there: the scalar solver's contact
+  // Lane l as superquadric_contacts gives it.
+  PairContact contact(int l) const;
+};
+// The pairs i[l], j[l] (l < count <= kLanes) that lanes_take, whose bounding
+// spheres overlap and that touched at the last step (warm has a midway point
+// and growth < 1): the Newton iteration on the lanes from the predicted warm
+// start, the scalar solver for the lanes it gives up on; every warm start is
+// updated as superquadric_contacts updates it.
+void touching_on_lanes(const PlacedSuperquadric* const* i, const PlacedSuperquadric* const* j,
+                       PairWarmStart* const* warm, int count, TouchingLanes& out);
+void touching_on_lanes(const PlacedSuperquadric* const* i, const PlacedSphere* const* j, PairWarmStart* const* warm,
+                       int count, TouchingLanes& out);
+// Whether touching_on_lanes takes the pair (its bounding spheres overlapping
+// and lanes_take checked by the caller): it touched at the last step.
+inline bool touched_last_step(const PairWarmStart& warm) { return warm.has_midway && warm.growth < 1; }
 
 // The contact with i and j exchanged: normal flipped, witness points swapped.
 inline PairContact swapped(PairContact c) {

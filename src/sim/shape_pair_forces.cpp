@@ -58,6 +58,18 @@ void per_particle(const Particles& p, const Bodies& b, int threads, const std::v
              });
 }
 
+// Pairs that touched at the last step, waiting for touching_on_lanes
+// (B: the second body's type; swap: the pair's i is the sphere).
+template <class B>
+struct TouchingBatch {
+  const PlacedSuperquadric* first[kLanes];
+  const B* second[kLanes];
+  PairWarmStart* warm[kLanes];
+  std::size_t which[kLanes];
+  std::uint8_t swap[kLanes];
+  int filled = 0;
+};
+
 }  // namespace
 
 double shape_contact_radius(const SpeciesShape& shape_i, const Superquadric* sq_i, const Vec3& point_in_i, double r_eq_i,
@@ -187,6 +199,35 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
     }
     spheres = 0;
   };
+  // The pairs that touched at the last step, kLanes at a time through the
+  // narrow phase and the law on the lanes; the lanes the law does not take
+  // (apart now, or solved by the scalar solver) through finish().
+  TouchingBatch<PlacedSuperquadric> touching;
+  TouchingBatch<PlacedSphere> touching_spheres;
+  PlacedSphere touching_balls[kLanes];
+  auto flush_touching = [&](auto& batch) {
+    thread_local TouchingLanes solved;
+    touching_on_lanes(batch.first, batch.second, batch.warm, batch.filled, solved);
+    const unsigned taken = law_on_lanes(p, b, shapes, m, members, pairs, batch.which, batch.swap, solved, history_dt,
+                                        results, laws);
+    for (int l = 0; l < batch.filled; ++l) {
+      tally.add(solved.counts[l]);
+      if (taken >> l & 1u) continue;
+      const PairContact c = batch.swap[l] ? swapped(solved.contact(l)) : solved.contact(l);
+      finish(pairs[batch.which[l]], c, results[batch.which[l]]);
+    }
+    batch.filled = 0;
+  };
+  auto add_touching = [&](auto& batch, const PlacedSuperquadric& first, const auto& second, Pair& pair,
+                          std::size_t k, bool swap) {
+    const int l = batch.filled++;
+    batch.first[l] = &first;
+    batch.second[l] = &second;
+    batch.warm[l] = &pair.warm;
+    batch.which[l] = k;
+    batch.swap[l] = swap;
+    if (batch.filled == static_cast<int>(kLanes)) flush_touching(batch);
+  };
   for (std::size_t k = 0; k < count; ++k) {
     Pair& pair = pairs[k];
     // The pairs' records (about 180 bytes each, tens of thousands per step)
@@ -214,6 +255,10 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
         // test that axis before anything else (the oriented boxes only if it
         // no longer separates the pair).
         if (lanes_take(a, c_j, pair.warm)) {
+          if (touched_last_step(pair.warm)) {
+            add_touching(touching, a, c_j, pair, k, false);
+            continue;
+          }
           if (lanes_proof_holds(a, c_j, pair.warm)) {
             finish_apart(pair, results[k]);
             continue;
@@ -234,9 +279,17 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
       } else {
         const ShapeMember &q = si ? mi : mj, &o = si ? mj : mi;  // the superquadric, the sphere
         const PlacedSphere ball{o.placed.centre, o.radius};
-        if (lanes_take(q.placed, ball, pair.warm) && lanes_proof_holds(q.placed, ball, pair.warm)) {
-          finish_apart(pair, results[k]);
-          continue;
+        if (lanes_take(q.placed, ball, pair.warm)) {
+          if (touched_last_step(pair.warm)) {
+            PlacedSphere& kept = touching_balls[touching_spheres.filled];
+            kept = ball;
+            add_touching(touching_spheres, q.placed, kept, pair, k, !si);
+            continue;
+          }
+          if (lanes_proof_holds(q.placed, ball, pair.warm)) {
+            finish_apart(pair, results[k]);
+            continue;
+          }
         }
         sphere_first[spheres] = q.placed;
         sphere[spheres] = ball;
@@ -251,7 +304,42 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
   }
   if (filled > 0) flush();
   if (spheres > 0) flush_spheres();
+  if (touching.filled > 0) flush_touching(touching);
+  if (touching_spheres.filled > 0) flush_touching(touching_spheres);
   apply_laws<Out>(m, staged, waiting, history_dt, laws);
+}
+
+double ShapePairForces::contact_radius(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
+                                       const ShapeMember* members, std::size_t i, std::size_t j, const Vec3& point_i,
+                                       const Vec3& point_j) {
+  // The contact radius follows the superquadric's species (i's when both are).
+  const ShapeMember &mi = members[i], &mj = members[j];
+  const bool si = mi.shaped;
+  const ShapeMember &owner = si ? mi : mj, &other = si ? mj : mi;
+  const SpeciesShape& owner_shape = shapes[owner.species];
+  if (owner_shape.contact_radius == ContactRadius::VolumeEquivalent)
+    return shape_contact_radius(owner_shape, nullptr, {}, owner.r_eq, nullptr, {}, other.r_eq);
+  // The points in the bodies' frames only for a radius from the curvatures.
+  const std::size_t owner_k = si ? i : j, other_k = si ? j : i;
+  const Superquadric* sq_owner = &b.superquadric[static_cast<std::size_t>(p.body[owner_k])];
+  const Superquadric* sq_other = other.shaped ? &b.superquadric[static_cast<std::size_t>(p.body[other_k])] : nullptr;
+  auto in_body = [&](std::size_t k, const Vec3& x) {
+    return p.shaped[k] ? rotate_inverse(b.q[static_cast<std::size_t>(p.body[k])], x - p.x[k]) : x - p.x[k];
+  };
+  const Vec3 wi = si ? point_i : point_j, wj = si ? point_j : point_i;
+  return shape_contact_radius(owner_shape, sq_owner, in_body(owner_k, wi), owner.r_eq, sq_other, in_body(other_k, wj),
+                              other.r_eq);
+}
+
+double ShapePairForces::rolling_inertia(const Particles& p, const PairParams& law, const ShapeMember* members,
+                                        std::size_t i, std::size_t j, const Vec3& point_i, const Vec3& point_j) {
+  if (law.rolling != RollingLaw::Epsd) return 0;
+  // Ai et al. (2011)'s rolling inertia with each body's arm to its own
+  // witness point (a sphere's radius, as the sphere path takes it).
+  const ShapeMember &mi = members[i], &mj = members[j];
+  const double ii = p.inertia[i] + mi.mass * norm2(point_i - mi.placed.centre);
+  const double ij = p.inertia[j] + mj.mass * norm2(point_j - mj.placed.centre);
+  return ii * ij / (ii + ij);
 }
 
 template <class Out>
@@ -284,7 +372,6 @@ bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vect
   const PairParams& law = m.law(s.law);
   const Vec3 cp = c.point;
   const Vec3 ri = cp - xi, rj = cp - xj;
-  const bool si = mi.shaped;
   ContactGeometry& g = s.g;
   g.normal = c.normal;
   // The law's elastic force at the overlap is kappa times the one at delta
@@ -293,37 +380,13 @@ bool ShapePairForces::stage(const Particles& p, const Bodies& b, const std::vect
   // time, had been 4 % of the settled superquadric bed's time.
   g.overlap = delta;
   s.kappa = kappa;
-  // The contact radius follows the superquadric's species (i's when both are).
-  const ShapeMember &owner = si ? mi : mj, &other = si ? mj : mi;
-  const SpeciesShape& owner_shape = shapes[owner.species];
-  if (owner_shape.contact_radius == ContactRadius::VolumeEquivalent) {
-    g.r_eff = shape_contact_radius(owner_shape, nullptr, {}, owner.r_eq, nullptr, {}, other.r_eq);
-  } else {
-    // The points in the bodies' frames only for a radius from the curvatures.
-    const std::size_t owner_k = si ? i : j, other_k = si ? j : i;
-    const Superquadric* sq_owner = &b.superquadric[static_cast<std::size_t>(p.body[owner_k])];
-    const Superquadric* sq_other =
-        other.shaped ? &b.superquadric[static_cast<std::size_t>(p.body[other_k])] : nullptr;
-    auto in_body = [&](std::size_t k, const Vec3& x) {
-      return p.shaped[k] ? rotate_inverse(b.q[static_cast<std::size_t>(p.body[k])], x - p.x[k]) : x - p.x[k];
-    };
-    const Vec3 wi = si ? c.point_i : c.point_j, wj = si ? c.point_j : c.point_i;
-    g.r_eff = shape_contact_radius(owner_shape, sq_owner, in_body(owner_k, wi), owner.r_eq, sq_other,
-                                   in_body(other_k, wj), other.r_eq);
-  }
+  g.r_eff = contact_radius(p, b, shapes, members, i, j, c.point_i, c.point_j);
   g.m_eff = mi.mass * mj.mass / (mi.mass + mj.mass);
   // Torques of the tangential force come from the lever arms below, so the
   // law's own (along the normal) are off.
   g.arm_i = 0;
   g.arm_j = 0;
-  g.inertia_roll = 0;
-  if (law.rolling == RollingLaw::Epsd) {
-    // Ai et al. (2011)'s rolling inertia with each body's arm to its own
-    // witness point (a sphere's radius, as the sphere path takes it).
-    const double ii = p.inertia[i] + mi.mass * norm2(c.point_i - xi);
-    const double ij = p.inertia[j] + mj.mass * norm2(c.point_j - xj);
-    g.inertia_roll = ii * ij / (ii + ij);
-  }
+  g.inertia_roll = rolling_inertia(p, law, members, i, j, c.point_i, c.point_j);
   g.v_rel = (mi.v + cross(mi.omega, ri)) - (mj.v + cross(mj.omega, rj));
   g.omega_rel = mi.omega - mj.omega;
   s.pair = &pair;

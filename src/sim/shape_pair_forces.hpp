@@ -162,6 +162,24 @@ class ShapePairForces {
   static bool stage(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
                     const MaterialTable& m, const ShapeMember* members, Pair& pair, const PairContact& c, Out& out,
                     Staged<Out>& s);
+  // The pairs of one touching_on_lanes batch (pairs[which[l]], swap[l]: the
+  // pair's i is the sphere, the lanes' second body) that it solved on the
+  // lanes and found touching: the rest of stage() and the law on the same
+  // lanes, into their results and histories, without a PairContact or a
+  // Staged record per pair (shape_pair_lanes.cpp). Returns the lanes it took
+  // (bit l); the others go through stage() with t.contact(l).
+  template <class Out>
+  static unsigned law_on_lanes(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
+                               const MaterialTable& m, const ShapeMember* members, Pair* pairs,
+                               const std::size_t* which, const std::uint8_t* swap, const TouchingLanes& t,
+                               double history_dt, Out* results, GroupLaws& laws);
+  // stage()'s contact radius R* and Ai et al.'s rolling inertia (0 unless the
+  // law is Epsd) of the pair (i, j) with witness points point_i, point_j.
+  static double contact_radius(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
+                               const ShapeMember* members, std::size_t i, std::size_t j, const Vec3& point_i,
+                               const Vec3& point_j);
+  static double rolling_inertia(const Particles& p, const PairParams& law, const ShapeMember* members,
+                                std::size_t i, std::size_t j, const Vec3& point_i, const Vec3& point_j);
   // The law of staged[0 .. count-1], into their results and histories.
   template <class Out>
   static void apply_laws(const MaterialTable& m, Staged<Out>* staged, std::size_t count, double history_dt,
