@@ -100,9 +100,7 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p, const L
 
 template <class F>
 Lanes lanes_of(int count, F f) {
-  alignas(64) double v[kLanes];
-  for (int l = 0; l < static_cast<int>(kLanes); ++l) v[l] = f(std::min(l, count - 1));  // padding repeats the last pair
-  return Lanes(v, stdx::vector_aligned);
+  return Lanes([&](auto l) { return f(std::min(static_cast<int>(l), count - 1)); });  // padding repeats the last pair
 }
 
 inline Lanes norm_lanes(const V3& v) { return lane_sqrt(v.x * v.x + v.y * v.y + v.z * v.z); }
