@@ -40,6 +40,19 @@ inline constexpr double kMinNormal = 2.2250738585072014e-308;
 inline Lanes lane_log(const Lanes& x_lanes) {
   using namespace lane_math_detail;
   const Doubles x = static_cast<Doubles>(x_lanes);
+#if defined(__AVX512F__)
+  // The binary exponent and the mantissa in [1, 2) by one instruction each
+  // (exact: the same numbers as the bit fields below for every normal x; the
+  // others are masked at the end).
+  // (The masked forms: the plain ones fill with an undefined vector, which
+  // trips GCC 12's -Wuninitialized, as in lane_sqrt.)
+  const __m512d xv = __m512d(x);
+  Doubles m = (Doubles)_mm512_mask_getmant_pd(xv, 0xff, xv, _MM_MANT_NORM_1_2, _MM_MANT_SIGN_src);
+  Doubles ed = (Doubles)_mm512_mask_getexp_pd(xv, 0xff, xv);
+  const Bits big = m > kSqrt2;
+  m = big ? m * 0.5 : m;
+  ed = big ? ed + 1.0 : ed;
+#else
   const Bits bits = (Bits)x;  // GCC vector casts reinterpret the bits
   Bits e = ((bits >> 52) & 0x7ff) - 1023;
   const Bits mantissa_bits = (bits & 0x000fffffffffffffLL) | 0x3ff0000000000000LL;
@@ -47,6 +60,8 @@ inline Lanes lane_log(const Lanes& x_lanes) {
   const Bits big = m > kSqrt2;
   m = big ? m * 0.5 : m;
   e = big ? e + 1 : e;
+  const Doubles ed = __builtin_convertvector(e, Doubles);
+#endif
   const Doubles f = m - 1.0;  // exact (Sterbenz)
   const Doubles s = f / (f + 2.0);
   const Doubles z = s * s;
@@ -57,7 +72,6 @@ inline Lanes lane_log(const Lanes& x_lanes) {
   const Doubles p01 = 2.0 / 3 + z * (2.0 / 5), p23 = 2.0 / 7 + z * (2.0 / 9);
   const Doubles p45 = 2.0 / 11 + z * (2.0 / 13), p67 = 2.0 / 15 + z * (2.0 / 17);
   const Doubles p = (p01 + z2 * p23) + z4 * (p45 + z2 * p67) + z8 * (2.0 / 19);
-  const Doubles ed = __builtin_convertvector(e, Doubles);
   Doubles r = ed * kLn2Hi + ((s * z * p + ed * kLn2Lo) + (s + s));
   const Doubles minus_inf = Doubles{} - __builtin_inf();
   r = x < kMinNormal ? minus_inf : r;
@@ -79,9 +93,14 @@ inline Lanes lane_exp(const Lanes& y_lanes) {
   const Doubles c67 = 1.0 / 720 + r * (1.0 / 5040), c89 = 1.0 / 40320 + r * (1.0 / 362880);
   const Doubles c1011 = 1.0 / 3628800 + r * (1.0 / 39916800), c1213 = 1.0 / 479001600 + r * (1.0 / 6227020800.0);
   const Doubles p = ((c01 + r2 * c23) + r4 * (c45 + r2 * c67)) + r8 * ((c89 + r2 * c1011) + r4 * c1213);
+#if defined(__AVX512F__)
+  // p 2^k by one instruction, rounded as the product below is.
+  Doubles out = (Doubles)_mm512_mask_scalef_pd(__m512d(p), 0xff, __m512d(p), __m512d(kd));
+#else
   const Bits k = __builtin_convertvector(kd, Bits);
   const Bits scale_bits = (k + 1023) << 52;  // 2^k, k in [-1022, 1023]
   Doubles out = p * (Doubles)scale_bits;
+#endif
   out = underflow ? Doubles{} : out;
   return Lanes(out);
 }
