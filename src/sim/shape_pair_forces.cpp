@@ -464,14 +464,17 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
   thread_tally_.assign(static_cast<std::size_t>(ranges), NarrowPhaseTally{});
   if (ranges == 1) {
     // One window of pairs at a time, added while its results are in cache:
-    // the same order as below, so the same bits as with more threads.
-    constexpr std::size_t kWindow = 256;
-    Result window[kWindow];
+    // the same order as below, so the same bits as with more threads. Each
+    // window ends its batches part-filled: windows of 1024 pairs rather than
+    // 256 took the settled bed's pairs 2 to 8 % less time (512: less gain;
+    // 2048 and 4096: no more).
+    constexpr std::size_t kWindow = 1024;
+    results_.resize(std::min(n, kWindow));
     for (std::size_t first = 0; first < n; first += kWindow) {
       const std::size_t count = std::min(kWindow, n - first);
-      evaluate_range(p, b, shapes, m, members_.data(), pairs_.data() + first, count, history_dt, window,
+      evaluate_range(p, b, shapes, m, members_.data(), pairs_.data() + first, count, history_dt, results_.data(),
                      thread_tally_[0]);
-      apply(p, first, count, window, stats);
+      apply(p, first, count, results_.data(), stats);
     }
   } else {
     // Each pair alone into its own result: any split gives the same numbers.
