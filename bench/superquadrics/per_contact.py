@@ -13,7 +13,10 @@ Per contact: the dense stage's wall time per step over the mean number of
 particle contacts (timeseries.csv, every 50 steps), everything in the step
 included, as the README's figures.
 
-    python3 bench/superquadrics/per_contact.py [--rounds 3] [--sq-steps 400] [--sphere-steps 4000]
+    python3 bench/superquadrics/per_contact.py [--rounds 3] [--sq-steps 400] [--sphere-steps 4000] [--demix PATH]
+
+--demix: another build's demix (default build/demix), to set two builds
+side by side in one sitting.
 """
 import argparse
 import csv
@@ -43,9 +46,12 @@ def restart_scenario(bed, steps):
             f'[[stage]]\nname = "dense"\nend = {{ steps = {steps} }}\n')
 
 
+DEMIX = os.path.join(ROOT, "build", "demix")
+
+
 def run(bed, scenario, tag):
     out = os.path.join(OUT, "per_contact", tag)
-    done = subprocess.run([os.path.join(ROOT, "build", "demix"), "run", scenario, "--out", out, "--threads", "1",
+    done = subprocess.run([DEMIX, "run", scenario, "--out", out, "--threads", "1",
                            "--quiet", "--overwrite"], capture_output=True, text=True)
     if done.returncode != 0:
         sys.exit(f"per_contact.py: the {bed} run failed:\n{done.stderr}")
@@ -58,11 +64,14 @@ def run(bed, scenario, tag):
 
 
 def main():
+    global DEMIX
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--sq-steps", type=int, default=400)
     ap.add_argument("--sphere-steps", type=int, default=4000)
+    ap.add_argument("--demix", default=DEMIX, help="the demix binary (default build/demix)")
     a = ap.parse_args()
+    DEMIX = os.path.abspath(a.demix)
     os.makedirs(os.path.join(OUT, "per_contact"), exist_ok=True)
     scenario = {}
     for bed, steps in (("superquadrics", a.sq_steps), ("spheres", a.sphere_steps)):

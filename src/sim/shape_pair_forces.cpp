@@ -137,17 +137,17 @@ template <class Out>
 void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
                                      const MaterialTable& m, const ShapeMember* members, Pair* pairs,
                                      std::size_t count, double history_dt, Out* results, NarrowPhaseTally& tally) {
-  // The pairs of superquadrics with a warm start wait in a batch for the SIMD
-  // lanes (superquadric_contacts); the others are taken at once.
-  // Eight lanes' worth at a time, so that both of superquadric_contacts's
-  // batches (pairs touching and apart at the last step) fill their lanes.
+  // The pairs with a warm start that were apart at the last step and whose
+  // proof no longer holds wait in a block for superquadric_contacts (the
+  // separating axis on the lanes); those that touched wait for
+  // touching_on_lanes (below); the others are taken at once.
   constexpr std::size_t kBlock = 8 * kLanes;
   constexpr std::size_t kAhead = 16;
   // The touching contacts wait for their law, kStaged at a time, which then
   // takes them kLanes at a time (as the sphere pairs' batch does).
   constexpr std::size_t kStaged = 8 * kLanes;
   // The batches' storage is kept per thread: built on every call (a window
-  // of 256 pairs), its default members were tens of kilobytes of stores.
+  // of pairs), its default members were tens of kilobytes of stores.
   thread_local Staged<Out> staged[kStaged];
   std::size_t waiting = 0;
   GroupLaws laws;

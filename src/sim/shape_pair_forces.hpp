@@ -21,17 +21,17 @@
 // the force is not a gradient: elastic collisions of blocky particles then
 // gained or lost 0.1 to 1 % of their energy each.)
 //
-// The pairs of superquadrics that touched at the last step (most of a
-// settled bed's) go through the narrow phase kLanes at a time on the SIMD
-// lanes (superquadric_contacts); a pair's result does not depend on its
-// batch.
+// The pairs that touched at the last step (most of a settled bed's) go
+// through the narrow phase kLanes at a time on the SIMD lanes
+// (touching_on_lanes) and on to their law on the same lanes (law_on_lanes);
+// a pair's result does not depend on its batch.
 //
 // Each pair keeps its tangential and rolling history and the narrow phase's
 // warm start, carried across rebuilds by pair key and across renumberings by
 // the slot map. The pairs are evaluated on all threads (each pair alone, into
 // its own result; the law kLanes pairs at a time, a lane per pair) and their
-// forces added in pair order after; on one thread a window of 256 pairs at a
-// time, added in the same order: the same bits for any thread count.
+// forces added in pair order after; on one thread a window of 1024 pairs at
+// a time, added in the same order: the same bits for any thread count.
 #include <cstdint>
 #include <vector>
 

@@ -37,7 +37,8 @@ unsigned ShapePairForces::law_on_lanes(const Particles& p, const Bodies& b, cons
   }
   auto of = [](auto f) { return Lanes([&](auto l) { return f(static_cast<std::size_t>(l)); }); };
   // The contact in the pair's order: swapped() where the pair's i is the sphere.
-  const LaneMask swapped = of([&](std::size_t l) { return swap[std::min(static_cast<int>(l), n - 1)] ? 1.0 : 0.0; }) != 0;
+  const Lanes swap_lanes = of([&](std::size_t l) { return swap[std::min(static_cast<int>(l), n - 1)] ? 1.0 : 0.0; });
+  const LaneMask swapped = swap_lanes != 0;
   const V3 normal = select(swapped, -t.normal, t.normal);
   const V3 point_i = select(swapped, t.point_j, t.point_i), point_j = select(swapped, t.point_i, t.point_j);
   const V3 xi = gather_lanes([&](std::size_t l) { return &members[mi[l]].placed.centre; });
