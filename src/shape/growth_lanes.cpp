@@ -377,9 +377,10 @@ void solve_impl(const LanePair* pairs, int count, LaneSolutions& out) {
   out.solved = s.converged && !failed;
   out.x = s.x;
   out.mu = s.mu;
-  // The contact's normal, witness points and point on the lanes (the
-  // lanes that did not solve get numbers nobody reads): one pair at a time,
-  // its chain of square roots and divisions was 8 % of the settled bed's time.
+  // The contact's normal, witness points and point on the lanes (the lanes
+  // that did not solve get numbers that are placed and dropped, never
+  // applied): one pair at a time, its chain of square roots and divisions
+  // was 8 % of the settled bed's time.
   out.local = local_contact<Lanes>(b.centre, s.x, s.a.value, s.b.value, s.a.grad, s.b.grad);
   out.iterations = iterations;
   out.evaluations = evaluations;

@@ -247,7 +247,7 @@ template <class B>
 bool proof_before_batch(const PlacedSuperquadric& i, const B& j, const PairWarmStart& warm) {
   const double reach = i.bounding_radius() + j.bounding_radius();
   double gap, proof_reach;
-  return !(warm.has_midway && warm.growth < 1) && norm2(i.centre - j.centre) < reach * reach &&
+  return !touched_last_step(warm) && norm2(i.centre - j.centre) < reach * reach &&
          proof_holds(i, j, warm, gap, proof_reach);
 }
 }  // namespace

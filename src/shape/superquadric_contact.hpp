@@ -56,7 +56,7 @@ struct NarrowPhaseCounts {
   std::int32_t evaluations = 0;  // gauge or support evaluations of either body
   std::int32_t fallback_iterations = 0;  // ellipsoid-method steps (0 unless Newton stalled)
   bool converged = true;         // false: the iteration caps were hit; the best point found is reported
-  bool on_lanes = false;         // solved on the SIMD lanes (superquadric_contacts)
+  bool on_lanes = false;         // solved on the SIMD lanes (superquadric_contacts, touching_on_lanes)
 };
 
 // Kept by the caller per pair, from one step to the next (a small value):
@@ -73,7 +73,7 @@ struct PairWarmStart {
   // touched at both of the last two calls (0 otherwise: set so by the calls
   // that find it apart, and by ShapePairForces when the bounding spheres are
   // apart and no call is made): the SIMD lanes start
-  // from midway_in_i + drift (superquadric_contacts). Floats: a prediction
+  // from midway_in_i + drift (superquadric_contacts, touching_on_lanes). Floats: a prediction
   // needs no more, and the pair's record stays small.
   float drift[3] = {0, 0, 0};
   float mu_drift = 0;

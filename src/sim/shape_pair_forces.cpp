@@ -137,14 +137,17 @@ template <class Out>
 void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes,
                                      const MaterialTable& m, const ShapeMember* members, Pair* pairs,
                                      std::size_t count, double history_dt, Out* results, NarrowPhaseTally& tally) {
-  // The pairs with a warm start that were apart at the last step and whose
-  // proof no longer holds wait in a block for superquadric_contacts (the
-  // separating axis on the lanes); those that touched wait for
-  // touching_on_lanes (below); the others are taken at once.
+  // The pairs of two superquadrics with a warm start that were apart at the
+  // last step and whose proof no longer holds, and every superquadric-sphere
+  // pair that did not touch, wait in a block for superquadric_contacts
+  // (eight lanes' worth: the separating axis on the lanes, the scalar solver
+  // for the rest); those that touched wait for touching_on_lanes (below);
+  // the other pairs of two superquadrics are taken at once.
   constexpr std::size_t kBlock = 8 * kLanes;
   constexpr std::size_t kAhead = 16;
-  // The touching contacts wait for their law, kStaged at a time, which then
-  // takes them kLanes at a time (as the sphere pairs' batch does).
+  // The touching contacts that did not go through law_on_lanes (the scalar
+  // solver's) wait for their law, kStaged at a time, which then takes them
+  // kLanes at a time (as the sphere pairs' batch does).
   constexpr std::size_t kStaged = 8 * kLanes;
   // The batches' storage is kept per thread: built on every call (a window
   // of pairs), its default members were tens of kilobytes of stores.
@@ -202,6 +205,9 @@ void ShapePairForces::evaluate_range(const Particles& p, const Bodies& b, const 
   // The pairs that touched at the last step, kLanes at a time through the
   // narrow phase and the law on the lanes; the lanes the law does not take
   // (apart now, or solved by the scalar solver) through finish().
+  // touching_on_lanes asks for overlapping bounding spheres, which the loop
+  // below tests with the particles' radii: a superquadric's radius is its
+  // shape's bounding radius (Simulation::add_superquadric).
   TouchingBatch<PlacedSuperquadric> touching;
   TouchingBatch<PlacedSphere> touching_spheres;
   PlacedSphere touching_balls[kLanes];

@@ -190,7 +190,7 @@ class ShapePairForces {
   std::vector<Pair> pairs_;
   std::uint64_t builds_seen_ = ~std::uint64_t{0};
   bool remapped_ = false;  // pairs_ follow a renumbering the list has not been built for yet
-  std::vector<Result> results_;  // with more than one thread: every pair's, before they are added
+  std::vector<Result> results_;  // every pair's before they are added (one thread: a window's)
   std::vector<ShapeMember> members_;
   std::vector<std::uint8_t> in_pairs_;  // [particle] 1: in some pair of pairs_ (its member record is needed)
   std::vector<NarrowPhaseTally> thread_tally_;

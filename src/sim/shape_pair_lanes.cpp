@@ -6,7 +6,9 @@
 //
 // Every number is stage()'s and apply_laws()'s, by the same operations in the
 // same order (-ffp-contract=off: core/lanes.hpp), so a pair gets the same bits
-// on either path.
+// on either path. The lanes not taken (apart, solved by the scalar solver, or
+// padding) run through the law too, on numbers that are then dropped: the
+// law's lanes never mix (contact_law.hpp), so they cannot change a taken one.
 #include <algorithm>
 #include <type_traits>
 
@@ -22,6 +24,7 @@ unsigned ShapePairForces::law_on_lanes(const Particles& p, const Bodies& b, cons
                                        const std::size_t* which, const std::uint8_t* swap, const TouchingLanes& t,
                                        double history_dt, Out* results, GroupLaws& laws) {
   using V3 = Vec3T<Lanes>;
+  static_assert(kLanes <= 32, "the lanes taken are the bits of an unsigned");
   const int n = t.count;
   unsigned taken = 0;
   for (int l = 0; l < n; ++l)
@@ -29,7 +32,7 @@ unsigned ShapePairForces::law_on_lanes(const Particles& p, const Bodies& b, cons
   if (taken == 0) return 0;
   // The padding lanes repeat the last pair, as touching_on_lanes's do.
   Pair* pair[kLanes];
-  std::size_t mi[kLanes], mj[kLanes];
+  std::size_t mi[kLanes], mj[kLanes];  // the members' particle indices
   for (std::size_t l = 0; l < kLanes; ++l) {
     pair[l] = &pairs[which[std::min(static_cast<int>(l), n - 1)]];
     mi[l] = static_cast<std::size_t>(pair[l]->key >> 32);
@@ -38,9 +41,9 @@ unsigned ShapePairForces::law_on_lanes(const Particles& p, const Bodies& b, cons
   auto of = [](auto f) { return Lanes([&](auto l) { return f(static_cast<std::size_t>(l)); }); };
   // The contact in the pair's order: swapped() where the pair's i is the sphere.
   const Lanes swap_lanes = of([&](std::size_t l) { return swap[std::min(static_cast<int>(l), n - 1)] ? 1.0 : 0.0; });
-  const LaneMask swapped = swap_lanes != 0;
-  const V3 normal = select(swapped, -t.normal, t.normal);
-  const V3 point_i = select(swapped, t.point_j, t.point_i), point_j = select(swapped, t.point_i, t.point_j);
+  const LaneMask sphere_first = swap_lanes != 0;
+  const V3 normal = select(sphere_first, -t.normal, t.normal);
+  const V3 point_i = select(sphere_first, t.point_j, t.point_i), point_j = select(sphere_first, t.point_i, t.point_j);
   const V3 xi = gather_lanes([&](std::size_t l) { return &members[mi[l]].placed.centre; });
   const V3 xj = gather_lanes([&](std::size_t l) { return &members[mj[l]].placed.centre; });
   const Lanes reach = of([&](std::size_t l) { return members[mi[l]].radius + members[mj[l]].radius; });
@@ -58,8 +61,9 @@ unsigned ShapePairForces::law_on_lanes(const Particles& p, const Bodies& b, cons
   const Lanes r_eq_j = of([&](std::size_t l) { return members[mj[l]].r_eq; });
   // The contact radius: the volume-equivalent spheres' R* on the lanes
   // (shape_contact_radius's r_i r_j / (r_i + r_j), the same bits in either
-  // order); a species with a radius from the curvatures, and Ai et al.'s
-  // rolling inertia, one lane at a time (contact_radius, rolling_inertia).
+  // order; both r_eq > 0, two particles); a species with a radius from the
+  // curvatures, and Ai et al.'s rolling inertia, one lane at a time
+  // (contact_radius, rolling_inertia).
   Lanes r_eff = r_eq_i * r_eq_j / (r_eq_i + r_eq_j);
   Lanes inertia_roll(0.0);
   bool curvature = false;
@@ -72,10 +76,10 @@ unsigned ShapePairForces::law_on_lanes(const Particles& p, const Bodies& b, cons
     for (std::size_t l = 0; l < kLanes; ++l) {
       // The lanes not taken (apart, or solved by the scalar solver) get harmless numbers.
       const bool take = l < static_cast<std::size_t>(n) && (taken >> l & 1u);
-      const Vec3 wi{point_i.x[l], point_i.y[l], point_i.z[l]}, wj{point_j.x[l], point_j.y[l], point_j.z[l]};
+      const Vec3 at_i{point_i.x[l], point_i.y[l], point_i.z[l]}, at_j{point_j.x[l], point_j.y[l], point_j.z[l]};
       const PairParams& pair_law = m.law(m.law_id(members[mi[l]].species, members[mj[l]].species));
-      radius[l] = take ? contact_radius(p, b, shapes, members, mi[l], mj[l], wi, wj) : 1.0;
-      inertia[l] = take ? rolling_inertia(p, pair_law, members, mi[l], mj[l], wi, wj) : 0.0;
+      radius[l] = take ? contact_radius(p, b, shapes, members, mi[l], mj[l], at_i, at_j) : 1.0;
+      inertia[l] = take ? rolling_inertia(p, pair_law, members, mi[l], mj[l], at_i, at_j) : 0.0;
     }
     r_eff = Lanes(radius, stdx::vector_aligned);
     inertia_roll = Lanes(inertia, stdx::vector_aligned);
@@ -83,8 +87,8 @@ unsigned ShapePairForces::law_on_lanes(const Particles& p, const Bodies& b, cons
   const V3 ri = t.point - xi, rj = t.point - xj;
   const V3 vi = gather_lanes([&](std::size_t l) { return &members[mi[l]].v; });
   const V3 vj = gather_lanes([&](std::size_t l) { return &members[mj[l]].v; });
-  const V3 wi = gather_lanes([&](std::size_t l) { return &members[mi[l]].omega; });
-  const V3 wj = gather_lanes([&](std::size_t l) { return &members[mj[l]].omega; });
+  const V3 spin_i = gather_lanes([&](std::size_t l) { return &members[mi[l]].omega; });
+  const V3 spin_j = gather_lanes([&](std::size_t l) { return &members[mj[l]].omega; });
   const Lanes mass_i = of([&](std::size_t l) { return members[mi[l]].mass; });
   const Lanes mass_j = of([&](std::size_t l) { return members[mj[l]].mass; });
   ContactGeometryT<Lanes> g;
@@ -95,8 +99,8 @@ unsigned ShapePairForces::law_on_lanes(const Particles& p, const Bodies& b, cons
   g.arm_i = Lanes(0.0);
   g.arm_j = Lanes(0.0);
   g.inertia_roll = inertia_roll;
-  g.v_rel = (vi + cross(wi, ri)) - (vj + cross(wj, rj));
-  g.omega_rel = wi - wj;
+  g.v_rel = (vi + cross(spin_i, ri)) - (vj + cross(spin_j, rj));
+  g.omega_rel = spin_i - spin_j;
   ContactHistoryT<Lanes> h;
   h.tangential = gather_lanes([&](std::size_t l) { return &pair[l]->history.tangential; });
   h.rolling = gather_lanes([&](std::size_t l) { return &pair[l]->history.rolling; });
