@@ -88,17 +88,32 @@ void expect_same_motion(const Simulation& a, const Simulation& b, std::size_t k,
 
 TEST(SuperquadricSim, EllipsoidOfEqualAxesCollidesAsTheSphere) {
   const double r1 = 1e-3, r2 = 0.7e-3, dt = 2e-7;
-  for (int both = 0; both < 2; ++both) {  // superquadric-superquadric, then superquadric-sphere
+  // Superquadric-superquadric; superquadric-sphere with the superquadric as
+  // the pair's first particle; and with the sphere first (the narrow phase
+  // then takes the pair the other way round and swaps its contact back).
+  for (int variant = 0; variant < 3; ++variant) {
+    const bool both = variant == 0, sphere_first = variant == 2;
     Simulation spheres = make(rough(), dt, {}, SpeciesShape{}, SpeciesShape{});
     Simulation shapes = make(rough(), dt, {}, sq_shape(2), both ? sq_shape(2) : SpeciesShape{});
     const Vec3 x1{-1.05 * r1, 0, 0}, x2{1.05 * r2, 0.3 * r2, 0.1 * r2};
     const Vec3 v1{0.4, 0.05, 0}, v2{-0.3, 0, 0.02}, w1{0, 0, 80}, w2{30, -20, 0};
-    spheres.add_particle(0, r1, x1, v1);
-    spheres.add_particle(1, r2, x2, v2);
-    spheres.particles().omega[0] = w1;
-    spheres.particles().omega[1] = w2;
-    shapes.add_grain(0, 2 * r1, x1, from_axis_angle({1, 2, 3}, 0.7), v1, w1);
-    shapes.add_grain(1, 2 * r2, x2, from_axis_angle({0, 1, 1}, 2.0), v2, w2);
+    auto add_first = [&] {
+      spheres.add_particle(0, r1, x1, v1);
+      spheres.particles().omega.back() = w1;
+      shapes.add_grain(0, 2 * r1, x1, from_axis_angle({1, 2, 3}, 0.7), v1, w1);
+    };
+    auto add_second = [&] {
+      spheres.add_particle(1, r2, x2, v2);
+      spheres.particles().omega.back() = w2;
+      shapes.add_grain(1, 2 * r2, x2, from_axis_angle({0, 1, 1}, 2.0), v2, w2);
+    };
+    if (sphere_first) {
+      add_second();
+      add_first();
+    } else {
+      add_first();
+      add_second();
+    }
     spheres.compute_forces();
     shapes.compute_forces();
     double contacts = 0;
@@ -113,15 +128,16 @@ TEST(SuperquadricSim, EllipsoidOfEqualAxesCollidesAsTheSphere) {
       expect_same_motion(spheres, shapes, 0, 0.4, 80);
       expect_same_motion(spheres, shapes, 1, 0.4, 80);
     } else {
-      // The superquadric is body 0; the sphere is particle slot 1 or 0.
-      const Motion sq = motion_of(shapes, 0), sp = motion_of(spheres, 0);
-      EXPECT_LT(norm(sq.v - sp.v), 1e-9 * 0.4);
-      EXPECT_LT(norm(sq.w - sp.w), 1e-9 * 80);
+      // The superquadric is body 0; the sphere is a particle slot of its own.
+      const std::size_t ball_1 = sphere_first ? 1 : 0, ball_2 = sphere_first ? 0 : 1;  // the spheres' slots
+      const Motion sq = motion_of(shapes, 0), sp = motion_of(spheres, ball_1);
+      EXPECT_LT(norm(sq.v - sp.v), 1e-9 * 0.4) << variant;
+      EXPECT_LT(norm(sq.w - sp.w), 1e-9 * 80) << variant;
       const Particles& q = shapes.particles();
       for (std::size_t i = 0; i < q.size(); ++i)
         if (!q.shaped[i]) {
-          EXPECT_LT(norm(q.v[i] - spheres.particles().v[1]), 1e-9 * 0.4);
-          EXPECT_LT(norm(q.omega[i] - spheres.particles().omega[1]), 1e-9 * 80);
+          EXPECT_LT(norm(q.v[i] - spheres.particles().v[ball_2]), 1e-9 * 0.4) << variant;
+          EXPECT_LT(norm(q.omega[i] - spheres.particles().omega[ball_2]), 1e-9 * 80) << variant;
         }
     }
   }
