@@ -28,6 +28,9 @@ enum class Schedule { Static, Dynamic };
 // kThreadedScanFrom too.
 inline constexpr std::size_t kThreadedScanFrom = 1024;
 inline constexpr std::size_t kThreadedSweepFrom = 256;
+// Superquadrics against walls take a few hundred nanoseconds a candidate
+// (study 002's quick shape drum: about 125 candidates a step).
+inline constexpr std::size_t kThreadedShapeWallsFrom = 32;
 
 // How many chunks a loop over n items is cut into: per_thread for each thread
 // from `from` items on (a few per thread, for a dynamic loop to even out),

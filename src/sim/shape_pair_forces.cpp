@@ -108,6 +108,26 @@ void ShapePairForces::mark_members() {
     in_pairs_[q.key >> 32] = 1;
     in_pairs_[q.key & kLow] = 1;
   }
+  touches_indexed_ = false;
+}
+
+void ShapePairForces::index_touches() {
+  const std::size_t particles = in_pairs_.size();
+  touch_start_.assign(particles + 1, 0);
+  for (const Pair& q : pairs_) {
+    ++touch_start_[(q.key >> 32) + 1];
+    ++touch_start_[(q.key & kLow) + 1];
+  }
+  for (std::size_t i = 0; i < particles; ++i) touch_start_[i + 1] += touch_start_[i];
+  touch_list_.resize(2 * pairs_.size());
+  touch_cursor_.assign(touch_start_.begin(), touch_start_.end() - 1);
+  // Pairs in ascending order, so each particle's entries are in pair order.
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const auto entry = static_cast<std::uint32_t>(k << 1);
+    touch_list_[touch_cursor_[pairs_[k].key >> 32]++] = entry;
+    touch_list_[touch_cursor_[pairs_[k].key & kLow]++] = entry | 1u;
+  }
+  touches_indexed_ = true;
 }
 
 void ShapePairForces::remap(const std::vector<std::int64_t>& map) {
@@ -466,9 +486,9 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
   if (n == 0) return;
   const auto start = std::chrono::steady_clock::now();
   per_particle(p, b, threads, in_pairs_, members_);
-  const int ranges = n > 256 ? std::max(threads, 1) : 1;
-  thread_tally_.assign(static_cast<std::size_t>(ranges), NarrowPhaseTally{});
-  if (ranges == 1) {
+  const bool threaded = threads > 1 && n > 256;
+  if (!threaded) {
+    thread_tally_.assign(1, NarrowPhaseTally{});
     // One window of pairs at a time, added while its results are in cache:
     // the same order as below, so the same bits as with more threads. Each
     // window ends its batches part-filled: windows of 1024 pairs rather than
@@ -484,14 +504,25 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
     }
   } else {
     // Each pair alone into its own result: any split gives the same numbers.
+    // The pairs go in chunks to whichever thread is free: a pair's cost
+    // depends on its state (touching, apart by its kept proof, new), and
+    // equal shares of study 002's quick shape drum had one thread 45 % longer
+    // at it than the other. Chunks of 256 to 1024 pairs, four or more per
+    // thread (the lanes' batches end part-filled at each chunk's end, as at
+    // each window's on one thread).
+    const std::size_t chunk = std::clamp<std::size_t>(n / (4 * static_cast<std::size_t>(threads)), 256, 1024);
+    const std::size_t chunks = (n + chunk - 1) / chunk;
+    thread_tally_.assign(chunks, NarrowPhaseTally{});
     results_.resize(n);
-    parallel_for(ranges, static_cast<std::size_t>(ranges), [&](std::size_t t) {
-      const std::size_t lo = n * t / static_cast<std::size_t>(ranges),
-                        hi = n * (t + 1) / static_cast<std::size_t>(ranges);
-      evaluate_range(p, b, shapes, m, members_.data(), pairs_.data() + lo, hi - lo, history_dt,
-                     results_.data() + lo, thread_tally_[t]);
-    });
-    apply(p, 0, n, results_.data(), stats);
+    parallel_for(
+        threads, chunks,
+        [&](std::size_t c) {
+          const std::size_t lo = c * chunk, hi = std::min(n, lo + chunk);
+          evaluate_range(p, b, shapes, m, members_.data(), pairs_.data() + lo, hi - lo, history_dt,
+                         results_.data() + lo, thread_tally_[c]);
+        },
+        Schedule::Dynamic);
+    apply_by_particle(p, threads, stats);
   }
   for (const NarrowPhaseTally& t : thread_tally_) tally_.merge(t);
   tally_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -511,6 +542,45 @@ void ShapePairForces::apply(Particles& p, std::size_t first, std::size_t count, 
     ++stats.particle_contacts;
     ++tally_.contacts;
     stats.max_overlap_ratio = std::max(stats.max_overlap_ratio, r.overlap_ratio);
+  }
+}
+
+// Each particle's results in pair order, as apply() adds them, so the same
+// bits; but each thread adds those of its own particles. Added on one thread
+// after the threads' evaluation, the results took a fifth of the settled
+// superquadric bed's pair time on two threads (they were written on the
+// other core, and every pair was read, touching or not).
+void ShapePairForces::apply_by_particle(Particles& p, int threads, StepStats& stats) {
+  if (!touches_indexed_) index_touches();
+  const std::size_t particles = in_pairs_.size();
+  const std::size_t chunks = chunk_count(threads, particles, kThreadedScanFrom, 4);
+  apply_sums_.assign(chunks, ApplySums{});
+  for_chunks(
+      threads, particles, chunks,
+      [&](std::size_t c, std::size_t from, std::size_t to) {
+        ApplySums& sums = apply_sums_[c];
+        for (std::size_t i = from; i < to; ++i) {
+          const std::uint32_t *e = touch_list_.data() + touch_start_[i], *end = touch_list_.data() + touch_start_[i + 1];
+          for (; e < end; ++e) {
+            const Result& r = results_[*e >> 1];
+            if (!r.touching) continue;
+            if (*e & 1u) {  // i is the pair's second member
+              p.force[i] -= r.force;
+              p.torque[i] += r.torque_j;
+            } else {
+              p.force[i] += r.force;
+              p.torque[i] += r.torque_i;
+              ++sums.contacts;
+              sums.max_ratio = std::max(sums.max_ratio, r.overlap_ratio);
+            }
+          }
+        }
+      },
+      Schedule::Dynamic);
+  for (const ApplySums& sums : apply_sums_) {
+    stats.particle_contacts += sums.contacts;
+    tally_.contacts += sums.contacts;
+    stats.max_overlap_ratio = std::max(stats.max_overlap_ratio, sums.max_ratio);
   }
 }
 

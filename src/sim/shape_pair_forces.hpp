@@ -28,10 +28,12 @@
 //
 // Each pair keeps its tangential and rolling history and the narrow phase's
 // warm start, carried across rebuilds by pair key and across renumberings by
-// the slot map. The pairs are evaluated on all threads (each pair alone, into
-// its own result; the law kLanes pairs at a time, a lane per pair) and their
-// forces added in pair order after; on one thread a window of 1024 pairs at
-// a time, added in the same order: the same bits for any thread count.
+// the slot map. The pairs are evaluated on all threads, in chunks taken by
+// whichever thread is free (each pair alone, into its own result; the law
+// kLanes pairs at a time, a lane per pair), and each thread then adds its own
+// particles' results, in pair order per particle; on one thread a window of
+// 1024 pairs at a time, added in the same order: the same bits for any
+// thread count.
 #include <cstdint>
 #include <vector>
 
@@ -186,6 +188,12 @@ class ShapePairForces {
                          GroupLaws& laws);
   // Adds results[0 .. count-1], those of pairs_[first ..], to their particles, in pair order.
   void apply(Particles& p, std::size_t first, std::size_t count, const Result* results, StepStats& stats);
+  // apply() of every pair's result in results_ on `threads` threads, each
+  // adding its own particles' (touch_list_), the same operations in the same
+  // order per particle.
+  void apply_by_particle(Particles& p, int threads, StepStats& stats);
+  // touch_start_ and touch_list_ from pairs_.
+  void index_touches();
 
   std::vector<Pair> pairs_;
   std::uint64_t builds_seen_ = ~std::uint64_t{0};
@@ -193,7 +201,16 @@ class ShapePairForces {
   std::vector<Result> results_;  // every pair's before they are added (one thread: a window's)
   std::vector<ShapeMember> members_;
   std::vector<std::uint8_t> in_pairs_;  // [particle] 1: in some pair of pairs_ (its member record is needed)
-  std::vector<NarrowPhaseTally> thread_tally_;
+  std::vector<NarrowPhaseTally> thread_tally_;  // one thread: [0]; several: per chunk of pairs
+  // Per particle (CSR), the pairs it is in, ascending: entry 2k for pair k's
+  // first member, 2k + 1 for its second (apply_by_particle).
+  std::vector<std::uint32_t> touch_start_, touch_list_, touch_cursor_;
+  bool touches_indexed_ = false;
+  struct ApplySums {
+    std::size_t contacts = 0;
+    double max_ratio = 0;
+  };
+  std::vector<ApplySums> apply_sums_;
   NarrowPhaseTally tally_;
 };
 

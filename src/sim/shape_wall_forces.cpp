@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "contact/contact_law.hpp"
+#include "core/parallel.hpp"
 #include "shape/superquadric_primitive.hpp"
 #include "shape/superquadric_wall.hpp"
 #include "sim/wall_contact.hpp"
@@ -146,91 +147,165 @@ int ShapeWallForces::contacts_of(const Wall& wall, std::size_t w, std::size_t q,
   return n;
 }
 
+// What one contact adds: to its particle (force, torque) and to its wall
+// (minus the force, the torque about the wall's reference point, and a mesh
+// triangle's normal load). Adder is Direct (added at once: one thread) or
+// Recorded (kept in order, added after the threads: the same operations in
+// the same order, so the same bits).
+struct ShapeWallForces::Direct {
+  Particles& p;
+  void add(Wall& wall, std::size_t, std::size_t i, const Vec3& force, const Vec3& torque, const Vec3& wall_torque,
+           std::int32_t triangle, double normal_force) {
+    p.force[i] += force;
+    p.torque[i] += torque;
+    wall.force -= force;
+    wall.torque += wall_torque;
+    if (triangle >= 0) wall.triangle_force[triangle] += normal_force;
+  }
+};
+
+struct ShapeWallForces::Recorded {
+  std::vector<Record>& out;
+  void add(Wall&, std::size_t w, std::size_t i, const Vec3& force, const Vec3& torque, const Vec3& wall_torque,
+           std::int32_t triangle, double normal_force) {
+    out.push_back({force, torque, wall_torque, normal_force, static_cast<std::int32_t>(i),
+                   static_cast<std::int32_t>(w), triangle});
+  }
+};
+
+template <class Adder>
+void ShapeWallForces::candidate(std::vector<Wall>& walls, std::size_t w, std::size_t q, const WallPoseView& view,
+                                const Mat3& to_local, WallSlot* slot, Particles& p, const Bodies& b,
+                                const std::vector<SpeciesShape>& shapes, const MaterialTable& m, double history_dt,
+                                Adder& adder, Sums& sums) const {
+  constexpr int K = Wall::kMeshSlots;
+  Wall& wall = walls[w];
+  const auto& list = candidates_[w];
+  // The candidates are a sparse subset of the particles (those near the
+  // wall), which the hardware's prefetcher does not follow: their pose and
+  // their history slots are asked for a few candidates ahead.
+  const std::size_t slots_here = wall.mesh ? static_cast<std::size_t>(K) : wall.primitives.size();
+  constexpr std::size_t kAhead = 8;
+  if (q + kAhead < list.size()) {
+    const auto a = static_cast<std::size_t>(list[q + kAhead]);
+    const auto ka = static_cast<std::size_t>(p.body[a]);
+    __builtin_prefetch(&p.x[a]);
+    __builtin_prefetch(&b.q[ka]);
+    __builtin_prefetch(&b.superquadric[ka]);
+    __builtin_prefetch(&p.v[a]);
+    __builtin_prefetch(&p.omega[a]);
+    for (std::size_t k = 0; k < slots_here; ++k) {
+      __builtin_prefetch(&slot[k].touching[a]);
+      __builtin_prefetch(&slot[k].hist[a]);
+    }
+  }
+  const auto i = static_cast<std::size_t>(list[q]);
+  const PairParams& law = m.pair(p.species[i], wall.species);
+  Found found[kMaxFound];
+  const int n = contacts_of(wall, w, q, local_pose(wall, to_local, p, b, i), found, sums.tally);
+  // History slots: a primitive's own; a mesh's matched by normal.
+  int slot_of[kMaxFound];
+  if (!wall.mesh) {
+    for (int c = 0; c < n; ++c) slot_of[c] = found[c].primitive;
+    for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
+      bool hit = false;
+      for (int c = 0; c < n && !hit; ++c) hit = found[c].primitive == static_cast<int>(k);
+      if (!hit && slot[k].touching[i]) slot[k].forget(i);
+    }
+  } else {
+    bool claimed[K] = {false, false, false, false};
+    for (int c = 0; c < n; ++c) {
+      int best = -1;
+      double best_dot = 0.8;
+      for (int s = 0; s < K; ++s)
+        if (!claimed[s] && slot[s].touching[i] && dot(slot[s].normal[i], found[c].normal) > best_dot) {
+          best_dot = dot(slot[s].normal[i], found[c].normal);
+          best = s;
+        }
+      for (int s = 0; s < K && best < 0; ++s)
+        if (!claimed[s] && !slot[s].touching[i]) best = s;
+      for (int s = 0; s < K && best < 0; ++s)
+        if (!claimed[s]) best = s;
+      claimed[best] = true;
+      slot_of[c] = best;
+    }
+    for (int s = 0; s < K; ++s)
+      if (!claimed[s] && slot[s].touching[i]) slot[s].forget(i);
+  }
+  const auto k = static_cast<std::size_t>(p.body[i]);
+  const double r_eq = b.radius_eq[k];
+  for (int c = 0; c < n; ++c) {
+    WallSlot& s = slot[slot_of[c]];
+    if (!s.touching[i]) s.hist[i] = ContactHistory{};
+    s.touching[i] = 1;
+    s.normal[i] = found[c].normal;
+    const WallHit h = wall_hit(view, p, b, shapes, i, found[c].normal, found[c].point, found[c].particle_point,
+                               found[c].overlap, law.rolling == RollingLaw::Epsd);
+    const ContactResult r = evaluate_contact(law, h.g, s.hist[i], history_dt);
+    adder.add(wall, w, i, r.force, r.torque_i + cross(h.lever, r.force), cross(h.cp - view.ref, -r.force) + r.torque_j,
+              wall.mesh ? found[c].triangle : -1, std::fabs(r.normal_force));
+    ++sums.contacts;
+    ++sums.tally.contacts;
+    sums.max_ratio = std::max(sums.max_ratio, found[c].overlap / r_eq);
+  }
+}
+
 void ShapeWallForces::compute(std::vector<Wall>& walls, const std::vector<std::size_t>& offset,
                               std::vector<WallSlot>& slots, Particles& p, const Bodies& b,
                               const std::vector<SpeciesShape>& shapes, const MaterialTable& m, double history_dt,
-                              std::size_t& contacts, double& max_ratio) {
+                              int threads, std::size_t& contacts, double& max_ratio) {
   if (!any_) return;
   const auto start = std::chrono::steady_clock::now();
-  constexpr int K = Wall::kMeshSlots;
-  for (std::size_t w = 0; w < walls.size() && w < candidates_.size(); ++w) {
-    Wall& wall = walls[w];
-    if (!wall.active) continue;
-    const WallPoseView view(wall);
-    const Mat3 to_local = transpose(wall_rotation(wall));  // once per wall, not per particle
-    WallSlot* slot = &slots[offset[w]];
-    const auto& list = candidates_[w];
-    // The candidates are a sparse subset of the particles (those near the
-    // wall), which the hardware's prefetcher does not follow: their pose and
-    // their history slots are asked for a few candidates ahead.
-    const std::size_t slots_here = wall.mesh ? static_cast<std::size_t>(K) : wall.primitives.size();
-    constexpr std::size_t kAhead = 8;
-    for (std::size_t q = 0; q < list.size(); ++q) {
-      if (q + kAhead < list.size()) {
-        const auto a = static_cast<std::size_t>(list[q + kAhead]);
-        const auto ka = static_cast<std::size_t>(p.body[a]);
-        __builtin_prefetch(&p.x[a]);
-        __builtin_prefetch(&b.q[ka]);
-        __builtin_prefetch(&b.superquadric[ka]);
-        __builtin_prefetch(&p.v[a]);
-        __builtin_prefetch(&p.omega[a]);
-        for (std::size_t k = 0; k < slots_here; ++k) {
-          __builtin_prefetch(&slot[k].touching[a]);
-          __builtin_prefetch(&slot[k].hist[a]);
-        }
-      }
-      const auto i = static_cast<std::size_t>(list[q]);
-      const PairParams& law = m.pair(p.species[i], wall.species);
-      Found found[kMaxFound];
-      const int n = contacts_of(wall, w, q, local_pose(wall, to_local, p, b, i), found, tally_);
-      // History slots: a primitive's own; a mesh's matched by normal.
-      int slot_of[kMaxFound];
-      if (!wall.mesh) {
-        for (int c = 0; c < n; ++c) slot_of[c] = found[c].primitive;
-        for (std::size_t k = 0; k < wall.primitives.size(); ++k) {
-          bool hit = false;
-          for (int c = 0; c < n && !hit; ++c) hit = found[c].primitive == static_cast<int>(k);
-          if (!hit && slot[k].touching[i]) slot[k].forget(i);
-        }
-      } else {
-        bool claimed[K] = {false, false, false, false};
-        for (int c = 0; c < n; ++c) {
-          int best = -1;
-          double best_dot = 0.8;
-          for (int s = 0; s < K; ++s)
-            if (!claimed[s] && slot[s].touching[i] && dot(slot[s].normal[i], found[c].normal) > best_dot) {
-              best_dot = dot(slot[s].normal[i], found[c].normal);
-              best = s;
-            }
-          for (int s = 0; s < K && best < 0; ++s)
-            if (!claimed[s] && !slot[s].touching[i]) best = s;
-          for (int s = 0; s < K && best < 0; ++s)
-            if (!claimed[s]) best = s;
-          claimed[best] = true;
-          slot_of[c] = best;
-        }
-        for (int s = 0; s < K; ++s)
-          if (!claimed[s] && slot[s].touching[i]) slot[s].forget(i);
-      }
-      const auto k = static_cast<std::size_t>(p.body[i]);
-      const double r_eq = b.radius_eq[k];
-      for (int c = 0; c < n; ++c) {
-        WallSlot& s = slot[slot_of[c]];
-        if (!s.touching[i]) s.hist[i] = ContactHistory{};
-        s.touching[i] = 1;
-        s.normal[i] = found[c].normal;
-        const WallHit h = wall_hit(view, p, b, shapes, i, found[c].normal, found[c].point, found[c].particle_point,
-                                   found[c].overlap, law.rolling == RollingLaw::Epsd);
-        const ContactResult r = evaluate_contact(law, h.g, s.hist[i], history_dt);
-        p.force[i] += r.force;
-        p.torque[i] += r.torque_i + cross(h.lever, r.force);
-        wall.force -= r.force;
-        wall.torque += cross(h.cp - view.ref, -r.force) + r.torque_j;
-        if (wall.mesh) wall.triangle_force[found[c].triangle] += std::fabs(r.normal_force);
-        ++contacts;
-        ++tally_.contacts;
-        max_ratio = std::max(max_ratio, found[c].overlap / r_eq);
-      }
+  // Every active wall's candidates as one sequence, wall after wall.
+  const std::size_t walls_here = std::min(walls.size(), candidates_.size());
+  item_start_.assign(walls_here + 1, 0);
+  views_.clear();
+  to_local_.clear();
+  for (std::size_t w = 0; w < walls_here; ++w) {
+    item_start_[w + 1] = item_start_[w] + (walls[w].active ? candidates_[w].size() : 0);
+    views_.emplace_back(walls[w]);
+    to_local_.push_back(transpose(wall_rotation(walls[w])));  // once per wall, not per particle
+  }
+  const std::size_t items = item_start_[walls_here];
+  auto each = [&](std::size_t from, std::size_t to, auto& adder, Sums& sums) {
+    std::size_t w = static_cast<std::size_t>(std::upper_bound(item_start_.begin(), item_start_.end(), from) -
+                                             item_start_.begin()) - 1;
+    for (std::size_t e = from; e < to; ++e) {
+      while (e >= item_start_[w + 1]) ++w;
+      candidate(walls, w, e - item_start_[w], views_[w], to_local_[w], &slots[offset[w]], p, b, shapes, m,
+                history_dt, adder, sums);
+    }
+  };
+  const std::size_t chunks = chunk_count(threads, items, kThreadedShapeWallsFrom, 8);
+  if (chunks == 1) {
+    Sums sums;
+    Direct direct{p};
+    each(0, items, direct, sums);
+    contacts += sums.contacts;
+    max_ratio = std::max(max_ratio, sums.max_ratio);
+    tally_.merge(sums.tally);
+  } else {
+    // On the threads each candidate's contacts are recorded, then added in
+    // the order one thread adds them: a particle near several walls, and
+    // every wall's sums, see the same operations in the same order.
+    chunk_records_.resize(chunks);
+    chunk_sums_.assign(chunks, Sums{});
+    for_chunks(
+        threads, items, chunks,
+        [&](std::size_t c, std::size_t from, std::size_t to) {
+          chunk_records_[c].clear();
+          Recorded recorded{chunk_records_[c]};
+          each(from, to, recorded, chunk_sums_[c]);
+        },
+        Schedule::Dynamic);
+    Direct direct{p};
+    for (std::size_t c = 0; c < chunks; ++c) {
+      for (const Record& r : chunk_records_[c])
+        direct.add(walls[static_cast<std::size_t>(r.wall)], 0, static_cast<std::size_t>(r.particle), r.force,
+                   r.torque, r.wall_torque, r.triangle, r.normal_force);
+      contacts += chunk_sums_[c].contacts;
+      max_ratio = std::max(max_ratio, chunk_sums_[c].max_ratio);
+      tally_.merge(chunk_sums_[c].tally);
     }
   }
   tally_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

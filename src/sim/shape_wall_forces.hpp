@@ -15,6 +15,12 @@
 // to the particle's deepest point (a sphere's radius along the normal, the
 // sphere wall path's convention), and the wall's velocity at the contact
 // point. WallForces owns this part and its history slots.
+//
+// On several threads the candidates of all walls, wall after wall, go in
+// chunks to whichever thread is free; each contact's additions (to its
+// particle, to its wall's force and torque, to a triangle's load) are
+// recorded and then added in the order of one thread's loop, so the same
+// bits for any thread count (tests/superquadric_threads_test.cpp).
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -23,6 +29,7 @@
 #include "measure/snapshot.hpp"
 #include "shape/species_shape.hpp"
 #include "sim/shape_pair_forces.hpp"
+#include "sim/wall_contact.hpp"
 #include "sim/wall_slots.hpp"
 #include "state/bodies.hpp"
 #include "state/particles.hpp"
@@ -41,7 +48,7 @@ class ShapeWallForces {
   // walls' history slots (wall w's first at offset[w]).
   void compute(std::vector<Wall>& walls, const std::vector<std::size_t>& offset, std::vector<WallSlot>& slots,
                Particles& p, const Bodies& b, const std::vector<SpeciesShape>& shapes, const MaterialTable& m,
-               double history_dt, std::size_t& contacts, double& max_ratio);
+               double history_dt, int threads, std::size_t& contacts, double& max_ratio);
   // The contacts of the current state on copies of their histories.
   void census(const std::vector<Wall>& walls, const std::vector<std::size_t>& offset,
               const std::vector<WallSlot>& slots, const Particles& p, const Bodies& b,
@@ -60,6 +67,27 @@ class ShapeWallForces {
   // Wall::kMeshSlots for a mesh.
   int contacts_of(const Wall& wall, std::size_t w, std::size_t q, const PlacedSuperquadric& local, Found* out,
                   NarrowPhaseTally& tally) const;
+  // What a run of candidates sums besides the forces.
+  struct Sums {
+    std::size_t contacts = 0;
+    double max_ratio = 0;
+    NarrowPhaseTally tally;
+  };
+  // One contact's additions, kept for after the threads (Recorded).
+  struct Record {
+    Vec3 force, torque, wall_torque;
+    double normal_force;
+    std::int32_t particle, wall, triangle;
+  };
+  struct Direct;
+  struct Recorded;
+  // Candidate q of wall w: its contacts, their histories and laws, and
+  // their additions to the adder.
+  template <class Adder>
+  void candidate(std::vector<Wall>& walls, std::size_t w, std::size_t q, const WallPoseView& view,
+                 const Mat3& to_local, WallSlot* slot, Particles& p, const Bodies& b,
+                 const std::vector<SpeciesShape>& shapes, const MaterialTable& m, double history_dt, Adder& adder,
+                 Sums& sums) const;
   // The particle at its pose in the wall's own frame (to_local: the
   // transpose of the wall's rotation).
   static PlacedSuperquadric local_pose(const Wall& wall, const Mat3& to_local, const Particles& p, const Bodies& b,
@@ -74,6 +102,13 @@ class ShapeWallForces {
   std::vector<std::vector<std::int32_t>> tri_start_, tris_;  // [wall] mesh: per candidate (CSR), its triangles
   std::vector<std::vector<std::array<int, 3>>> adjacent_;     // [wall] mesh: beside tris_, each one's neighbours among them
   NarrowPhaseTally tally_;
+  // compute()'s scratch: where each wall's candidates start in the sequence
+  // of all walls', the walls' poses and rotations, the threads' records.
+  std::vector<std::size_t> item_start_;
+  std::vector<WallPoseView> views_;
+  std::vector<Mat3> to_local_;
+  std::vector<std::vector<Record>> chunk_records_;
+  std::vector<Sums> chunk_sums_;
 };
 
 }  // namespace demix

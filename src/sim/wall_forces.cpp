@@ -368,7 +368,7 @@ bool WallForces::compute(Particles& p, const Bodies& b, const std::vector<Specie
   double mesh_seconds = 0;
   for (int t = 0; t < ranges; ++t) mesh_seconds += range_mesh_seconds_[t] / ranges;
   const auto shape_start = Clock::now();
-  shapes_.compute(walls_, offset_, slots_, p, b, shapes, materials, history_dt, contacts, max_ratio);
+  shapes_.compute(walls_, offset_, slots_, p, b, shapes, materials, history_dt, threads, contacts, max_ratio);
   stats.mesh_wall_seconds = mesh_seconds + std::chrono::duration<double>(shape_start - mesh_start).count();
   stats.shape_wall_seconds = std::chrono::duration<double>(Clock::now() - shape_start).count();
   stats.wall_contacts = contacts;
