@@ -505,7 +505,7 @@ SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const 
 
 int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec3, 3>* tri,
                                const std::array<int, 3>* adjacent, int count, MeshHit* out, int max_out,
-                               NarrowPhaseCounts* counts) {
+                               NarrowPhaseCounts* counts, const Vec3* normals) {
   // First every triangle's plane: where the particle, grown about its
   // centre, first touches it (plane_touch_point), and whether that point
   // lies in the triangle. (Scratch kept per thread: a particle near a cap's
@@ -528,7 +528,7 @@ int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec
     f.reach = 0;
     f.inside = false;
     const Vec3 &a = tri[k][0], &b = tri[k][1], &c = tri[k][2];
-    f.n = normalized(cross(b - a, c - a));
+    f.n = normals ? normals[k] : normalized(cross(b - a, c - a));
     f.m = side_of(s.centre, a, f.n);
     if (box_clears_plane(s, a, f.m)) continue;
     int same = -1;

@@ -94,14 +94,16 @@ SurfaceContact superquadric_triangle_contact(const PlacedSuperquadric& s, const 
 // degrees apart are one direction), at most max_out, into out (index: the
 // triangle's k). counts[k] is triangle k's work. The support along a
 // direction is taken once for all the triangles whose side normals are equal.
-// Without adjacency (null) every triangle is taken alone.
+// Without adjacency (null) every triangle is taken alone. normals: the
+// triangles' unit normals, normalized(cross(b - a, c - a)) of their corners
+// (a mesh keeps them, walls/mesh_surface.hpp); null: computed here.
 struct MeshHit {
   SurfaceContact contact;
   int index = -1;
 };
 int superquadric_mesh_contacts(const PlacedSuperquadric& s, const std::array<Vec3, 3>* tri,
                                const std::array<int, 3>* adjacent, int count, MeshHit* out, int max_out,
-                               NarrowPhaseCounts* counts);
+                               NarrowPhaseCounts* counts, const Vec3* normals = nullptr);
 // The smallest gauge on the segment y0 y1 by the edges' full search (no
 // early stop): its value, and the search's counts (tests of its iteration).
 double superquadric_segment_minimum(const PlacedSuperquadric& s, const Vec3& y0, const Vec3& y1,

@@ -123,22 +123,27 @@ int ShapeWallForces::contacts_of(const Wall& wall, std::size_t w, std::size_t q,
     return n;
   }
   // A mesh: its candidate triangles, resolved (superquadric_mesh_contacts).
-  const TriangleMesh& mesh = wall.mesh->mesh();
+  const MeshSurface& mesh = *wall.mesh;
   thread_local std::vector<std::array<Vec3, 3>> tri;
+  thread_local std::vector<Vec3> normals;
   thread_local std::vector<NarrowPhaseCounts> counts;
   const int count = tri_start_[w][q + 1] - tri_start_[w][q];
   if (tri.size() < static_cast<std::size_t>(count)) {
     tri.resize(static_cast<std::size_t>(count));
+    normals.resize(static_cast<std::size_t>(count));
     counts.resize(static_cast<std::size_t>(count));
   }
+  // The mesh's own corners and unit normals (the numbers the kernel would
+  // compute: a cross product, a square root and a division per candidate
+  // triangle saved).
   const std::int32_t* ids = tris_[w].data() + tri_start_[w][q];
   for (int k = 0; k < count; ++k) {
-    const auto& v = mesh.triangles[static_cast<std::size_t>(ids[k])];
-    tri[k] = {mesh.vertices[v[0]], mesh.vertices[v[1]], mesh.vertices[v[2]]};
+    tri[k] = mesh.corners(static_cast<std::size_t>(ids[k]));
+    normals[k] = mesh.normal(static_cast<std::size_t>(ids[k]));
   }
   MeshHit hit[Wall::kMeshSlots];
   const int found = superquadric_mesh_contacts(local, tri.data(), adjacent_[w].data() + tri_start_[w][q], count, hit,
-                                               Wall::kMeshSlots, counts.data());
+                                               Wall::kMeshSlots, counts.data(), normals.data());
   for (int k = 0; k < count; ++k) tally.add(counts[k]);
   for (int k = 0; k < found; ++k) {
     const SurfaceContact& c = hit[k].contact;

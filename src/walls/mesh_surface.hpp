@@ -42,7 +42,9 @@ class MeshSurface {
 
   const TriangleMesh& mesh() const { return mesh_; }
   double area(std::size_t t) const { return area_[t]; }
+  // normalized(cross(b - a, c - a)) of triangle t's corners (a, b, c).
   Vec3 normal(std::size_t t) const { return normal_[t]; }
+  const std::array<Vec3, 3>& corners(std::size_t t) const { return corners_[t]; }
   Vec3 lo() const { return lo_; }
   Vec3 hi() const { return hi_; }
 
