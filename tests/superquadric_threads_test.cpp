@@ -89,19 +89,35 @@ Simulation bin(int threads) {
 
 TEST(SuperquadricThreads, SameBitsOnOneTwoAndThreeThreadsWithMeshAndPrimitiveWalls) {
   Simulation one = bin(1), two = bin(2), three = bin(3);
-  std::size_t wall_contacts = 0;
+  std::size_t wall_contacts = 0, shape_pairs = 0, fewest_candidates = ~std::size_t{0}, unequal_wall_sums = 0;
   constexpr int kSteps = 5000;
+  // A wall's sums never feed back into the motion of these fixed walls: they
+  // are compared at every step.
+  auto same = [](const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; };
   for (int k = 0; k < kSteps; ++k) {
     one.step();
     two.step();
     three.step();
     wall_contacts += one.stats().wall_contacts;
+    shape_pairs = std::max(shape_pairs, one.shape_pair_count());
+    fewest_candidates = std::min(fewest_candidates, one.shape_wall_candidates());
+    for (std::size_t w = 0; w < one.walls().size(); ++w) {
+      const Wall &wa = one.walls()[w], &wb = two.walls()[w], &wc = three.walls()[w];
+      unequal_wall_sums += !same(wa.force, wb.force) || !same(wa.force, wc.force) || !same(wa.torque, wb.torque) ||
+                           !same(wa.torque, wc.torque) || wa.triangle_force != wb.triangle_force ||
+                           wa.triangle_force != wc.triangle_force;
+    }
   }
-  // The run must have reached both walls, with enough candidates a step for
-  // the threaded wall loop (kThreadedShapeWallsFrom), and many shape pairs.
+  EXPECT_EQ(unequal_wall_sums, 0u);
+  // The run must have reached both walls, with enough candidates in every
+  // step for the threaded wall loop (kThreadedShapeWallsFrom), many shape
+  // pairs, and more of them than the threaded pair path's least (256), over
+  // more particles than its apply's (kThreadedSweepFrom).
   ASSERT_GT(wall_contacts, 20000u);
+  ASSERT_GE(fewest_candidates, 32u);
   ASSERT_GT(one.shape_pair_tally().contacts, 20000u);
-  ASSERT_GT(one.shape_wall_tally().calls, 32u * kSteps);
+  ASSERT_GT(shape_pairs, 256u);
+  ASSERT_GT(one.particles().size(), 256u);
   const Particles &a = one.particles(), &b = two.particles(), &c = three.particles();
   ASSERT_EQ(a.size(), b.size());
   ASSERT_EQ(a.size(), c.size());

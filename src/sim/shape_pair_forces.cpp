@@ -507,10 +507,10 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
     // The pairs go in chunks to whichever thread is free: a pair's cost
     // depends on its state (touching, apart by its kept proof, new), and
     // equal shares of study 002's quick shape drum had one thread 45 % longer
-    // at it than the other. Chunks of 256 to 1024 pairs, four or more per
-    // thread (the lanes' batches end part-filled at each chunk's end, as at
-    // each window's on one thread).
-    const std::size_t chunk = std::clamp<std::size_t>(n / (4 * static_cast<std::size_t>(threads)), 256, 1024);
+    // at it than the other. Four chunks per thread, of 64 to 1024 pairs (the
+    // lanes' batches end part-filled at each chunk's end, as at each window's
+    // on one thread).
+    const std::size_t chunk = std::clamp<std::size_t>(n / (4 * static_cast<std::size_t>(threads)), 64, 1024);
     const std::size_t chunks = (n + chunk - 1) / chunk;
     thread_tally_.assign(chunks, NarrowPhaseTally{});
     results_.resize(n);
@@ -518,8 +518,12 @@ void ShapePairForces::compute(Particles& p, const Bodies& b, const std::vector<S
         threads, chunks,
         [&](std::size_t c) {
           const std::size_t lo = c * chunk, hi = std::min(n, lo + chunk);
+          // Counted here and stored once: the chunks' tallies side by side
+          // share cache lines between the threads.
+          NarrowPhaseTally tally;
           evaluate_range(p, b, shapes, m, members_.data(), pairs_.data() + lo, hi - lo, history_dt,
-                         results_.data() + lo, thread_tally_[c]);
+                         results_.data() + lo, tally);
+          thread_tally_[c] = tally;
         },
         Schedule::Dynamic);
     apply_by_particle(p, threads, stats);
@@ -553,12 +557,12 @@ void ShapePairForces::apply(Particles& p, std::size_t first, std::size_t count, 
 void ShapePairForces::apply_by_particle(Particles& p, int threads, StepStats& stats) {
   if (!touches_indexed_) index_touches();
   const std::size_t particles = in_pairs_.size();
-  const std::size_t chunks = chunk_count(threads, particles, kThreadedScanFrom, 4);
+  const std::size_t chunks = chunk_count(threads, particles, kThreadedSweepFrom, 4);
   apply_sums_.assign(chunks, ApplySums{});
   for_chunks(
       threads, particles, chunks,
       [&](std::size_t c, std::size_t from, std::size_t to) {
-        ApplySums& sums = apply_sums_[c];
+        ApplySums sums;  // stored once at the end (the chunks' sums share cache lines)
         for (std::size_t i = from; i < to; ++i) {
           const std::uint32_t *e = touch_list_.data() + touch_start_[i], *end = touch_list_.data() + touch_start_[i + 1];
           for (; e < end; ++e) {
@@ -575,6 +579,7 @@ void ShapePairForces::apply_by_particle(Particles& p, int threads, StepStats& st
             }
           }
         }
+        apply_sums_[c] = sums;
       },
       Schedule::Dynamic);
   for (const ApplySums& sums : apply_sums_) {

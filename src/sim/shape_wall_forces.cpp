@@ -300,7 +300,9 @@ void ShapeWallForces::compute(std::vector<Wall>& walls, const std::vector<std::s
         [&](std::size_t c, std::size_t from, std::size_t to) {
           chunk_records_[c].clear();
           Recorded recorded{chunk_records_[c]};
-          each(from, to, recorded, chunk_sums_[c]);
+          Sums sums;  // stored once at the end (the chunks' sums share cache lines)
+          each(from, to, recorded, sums);
+          chunk_sums_[c] = sums;
         },
         Schedule::Dynamic);
     Direct direct{p};

@@ -54,6 +54,8 @@ class ShapeWallForces {
               const std::vector<WallSlot>& slots, const Particles& p, const Bodies& b,
               const std::vector<SpeciesShape>& shapes, const MaterialTable& m, std::vector<ContactRecord>& out) const;
   const NarrowPhaseTally& tally() const { return tally_; }
+  // The candidates of all walls at the last compute().
+  std::size_t candidates() const { return item_start_.empty() ? 0 : item_start_.back(); }
 
  private:
   static constexpr int kMaxFound = 16;  // contacts of one particle with one wall (a box has 6 faces)

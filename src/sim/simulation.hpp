@@ -129,6 +129,8 @@ class Simulation {
   const NeighborList& neighbors() const { return nlist_; }
   // The superquadric narrow phase's work so far: pairs, and against walls.
   const NarrowPhaseTally& shape_pair_tally() const { return shape_pairs_.tally(); }
+  std::size_t shape_pair_count() const { return shape_pairs_.pairs(); }
+  std::size_t shape_wall_candidates() const { return walls_.shape_candidates(); }
   const NarrowPhaseTally& shape_wall_tally() const { return walls_.shape_tally(); }
   // Contact history of primitive k of wall w, per particle (tests, diagnostics).
   const std::vector<ContactHistory>& wall_history(std::size_t w, std::size_t k) const {

@@ -84,6 +84,7 @@ class WallForces {
     shapes_.census(walls_, offset_, slots_, p, b, shapes, materials, out);
   }
   const NarrowPhaseTally& shape_tally() const { return shapes_.tally(); }
+  std::size_t shape_candidates() const { return shapes_.candidates(); }
   // The threads' ranges of particles of the last compute: range t is
   // cut[t] .. cut[t + 1] - 1.
   const std::vector<std::size_t>& ranges() const { return cut_; }
