@@ -104,32 +104,8 @@ void MeshWallForces::run(std::size_t w, Wall& wall, Particles& p, const Material
   };
   // One particle's resolved contacts, matched to its slots and staged.
   auto take = [&](std::size_t i, const MeshContact* found, int n) {
-    // Match new contacts to slots: a slot in use whose normal is within
-    // about 37 degrees of the new one carries on; otherwise a free slot.
     int slot_of[K];
-    bool claimed[K] = {false, false, false, false};
-    for (int c = 0; c < n; ++c) {
-      int best = -1;
-      double best_dot = 0.8;
-      for (int s = 0; s < K; ++s) {
-        if (claimed[s] || !slots[s].touching[i]) continue;
-        const double d = dot(slots[s].normal[i], found[c].normal);
-        if (d > best_dot) {
-          best_dot = d;
-          best = s;
-        }
-      }
-      if (best < 0)
-        for (int s = 0; s < K && best < 0; ++s)
-          if (!claimed[s] && !slots[s].touching[i]) best = s;
-      if (best < 0)  // every slot taken: reuse the first unclaimed one
-        for (int s = 0; s < K && best < 0; ++s)
-          if (!claimed[s]) best = s;
-      claimed[best] = true;
-      slot_of[c] = best;
-    }
-    for (int s = 0; s < K; ++s)
-      if (!claimed[s] && slots[s].touching[i]) slots[s].forget(i);
+    match_slots<K>(slots, i, found, n, slot_of);
     for (int c = 0; c < n; ++c) {
       const int s = slot_of[c];
       if (!slots[s].touching[i]) slots[s].hist[i] = ContactHistory{};

@@ -218,24 +218,7 @@ void ShapeWallForces::candidate(std::vector<Wall>& walls, std::size_t w, std::si
       if (!hit && slot[k].touching[i]) slot[k].forget(i);
     }
   } else {
-    bool claimed[K] = {false, false, false, false};
-    for (int c = 0; c < n; ++c) {
-      int best = -1;
-      double best_dot = 0.8;
-      for (int s = 0; s < K; ++s)
-        if (!claimed[s] && slot[s].touching[i] && dot(slot[s].normal[i], found[c].normal) > best_dot) {
-          best_dot = dot(slot[s].normal[i], found[c].normal);
-          best = s;
-        }
-      for (int s = 0; s < K && best < 0; ++s)
-        if (!claimed[s] && !slot[s].touching[i]) best = s;
-      for (int s = 0; s < K && best < 0; ++s)
-        if (!claimed[s]) best = s;
-      claimed[best] = true;
-      slot_of[c] = best;
-    }
-    for (int s = 0; s < K; ++s)
-      if (!claimed[s] && slot[s].touching[i]) slot[s].forget(i);
+    match_slots<K>(slot, i, found, n, slot_of);
   }
   const auto k = static_cast<std::size_t>(p.body[i]);
   const double r_eq = b.radius_eq[k];

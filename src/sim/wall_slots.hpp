@@ -50,4 +50,35 @@ struct WallSlot {
   }
 };
 
+// A particle's n contacts with a mesh wall matched to the wall's K contact
+// slots (slot_of[c]: contact c's): a slot in use whose normal is within about
+// 37 degrees of the contact's carries its history on (the closest of them);
+// otherwise a free slot; every slot taken, the first unclaimed one. A slot in
+// use that no contact claimed is forgotten. Contact: anything with a unit
+// `normal` in the wall's frame.
+template <int K, class Contact>
+void match_slots(WallSlot* slots, std::size_t i, const Contact* found, int n, int* slot_of) {
+  bool claimed[K] = {};
+  for (int c = 0; c < n; ++c) {
+    int best = -1;
+    double best_dot = 0.8;
+    for (int s = 0; s < K; ++s) {
+      if (claimed[s] || !slots[s].touching[i]) continue;
+      const double d = dot(slots[s].normal[i], found[c].normal);
+      if (d > best_dot) {
+        best_dot = d;
+        best = s;
+      }
+    }
+    for (int s = 0; s < K && best < 0; ++s)
+      if (!claimed[s] && !slots[s].touching[i]) best = s;
+    for (int s = 0; s < K && best < 0; ++s)
+      if (!claimed[s]) best = s;
+    claimed[best] = true;
+    slot_of[c] = best;
+  }
+  for (int s = 0; s < K; ++s)
+    if (!claimed[s] && slots[s].touching[i]) slots[s].forget(i);
+}
+
 }  // namespace demix
