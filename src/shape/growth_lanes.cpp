@@ -23,6 +23,56 @@ struct GaugeLanes {
   // diagonal terms w2 (scaled_gauge). Sphere: f = 1 / (r |v|), gs = v / |v|.
   Lanes f;
   Lanes gs[3], w2[3];
+  // Superquadric: the powers behind the value, from which the next point's
+  // are taken by series (scaled_gauge's `near`): the two components other
+  // than the largest (o1, o2 in index order) as t = o / m with h = t^(p-2),
+  // the sum of the t^p and its root sum^(1/p).
+  Lanes t1, t2, h1, h2, sum, root;
+};
+
+// (1 + d)^e - 1 by the binomial series to d^9, by Horner's scheme on
+// c[k] = C(e, k + 1), for |d| <= kSeriesReach: the first term left out,
+// C(e, 10) d^10, is below 1e-20 for every exponent e from 0 to 9 (n up to
+// 11), a ten-thousandth of a double's rounding. A Newton step's trial point
+// takes its powers this way from its start's: on the settled superquadric
+// bed the step moves the components by 1e-6 to 1e-4 of themselves, and nine
+// multiply-adds cost a fraction of an exp(e log t) (two of a gauge's three
+// powers and its root, for half of a touching pair's gauge evaluations).
+inline constexpr double kSeriesReach = 0x1p-6;
+inline constexpr int kSeriesTerms = 9;
+struct Binomial {
+  Lanes c[kSeriesTerms];
+  // c[k] = c[k-1] (e - k) / (k + 1), the division by a constant's reciprocal
+  // (a division of eight lanes costs as much as several multiplications; the
+  // coefficients' rounding, a few parts in 1e16, is that of the series' sum).
+  static Binomial of(const Lanes& e) {
+    static constexpr double kInverse[kSeriesTerms] = {1.0,     1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5,
+                                                      1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9};
+    Binomial b;
+    b.c[0] = e;
+    for (int k = 1; k < kSeriesTerms; ++k) b.c[k] = b.c[k - 1] * (e - k) * kInverse[k];
+    return b;
+  }
+  Lanes minus_one(const Lanes& d) const {
+    Lanes s = c[kSeriesTerms - 1];
+    for (int k = kSeriesTerms - 2; k >= 0; --k) s = c[k] + d * s;
+    return d * s;
+  }
+};
+
+// A body's exponents with their series: p - 2 for the components' h, 1 / p
+// for the root.
+struct Exponents {
+  Lanes p, inv_p;
+  Binomial of_h, of_root;
+  static Exponents of(const Lanes& p) {
+    Exponents e;
+    e.p = p;
+    e.inv_p = 1 / p;
+    e.of_h = Binomial::of(p - 2);
+    e.of_root = Binomial::of(e.inv_p);
+    return e;
+  }
 };
 
 // The Hessian of scaled_gauge's gauge, in the body frame: D (f (W2 - gs gs^T)) D.
@@ -45,7 +95,8 @@ void scaled_hessian(const GaugeLanes& g, const V3& inv_axes, Lanes hess[3][3]) {
 // h_i = t_i^(p-2), and t_i^(p-1) = h_i t_i and t_i^p = h_i t_i t_i follow from
 // it, so the gradient's |v_i|^(p-1) / |v_i| needs no 1 / |v_i|; 1 / sum and
 // 1 / N come from one reciprocal; inv_p is 1 / p, taken once per batch.
-GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p, const Lanes& inv_p) {
+GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Exponents& ex, const GaugeLanes* near) {
+  const Lanes& p = ex.p;
   GaugeLanes r;
   const Lanes v[3] = {x.x * inv_axes.x, x.y * inv_axes.y, x.z * inv_axes.z};
   Lanes av[3];
@@ -62,12 +113,33 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p, const L
   const LaneMask is1 = !is0 && !is2;
   const Lanes o1 = select(is0, av[1], av[0]), o2 = select(is2, av[1], av[2]);
   const LaneMask round = p == 2;  // t^0 = 1, also at t = 0 (where (p - 2) log t is NaN)
-  auto power_below = [&](const Lanes& o) {  // (o / m)^(p-2), o / m, for o < m
-    const Lanes t = o * inv_m;
-    return std::pair{select(o == m || round, Lanes(1), lane_exp((p - 2) * lane_log(t))), select(o == m, Lanes(1), t)};
+  const Lanes t1 = select(o1 == m, Lanes(1), o1 * inv_m), t2 = select(o2 == m, Lanes(1), o2 * inv_m);
+  auto exact_h = [&](const Lanes& o, const Lanes& t) {  // (o / m)^(p-2)
+    return select(o == m || round, Lanes(1), lane_exp((p - 2) * lane_log(t)));
   };
-  const auto [h1, t1] = power_below(o1);
-  const auto [h2, t2] = power_below(o2);
+  Lanes h1, h2;
+  Lanes inv_sum_old(0.0);
+  if (near) {
+    // A point near one whose powers are known (a Newton step's trial from its
+    // start): t = t_old (1 + d), h = h_old (1 + d)^(p-2) where |d| <=
+    // kSeriesReach (h is a function of t alone, so this holds whichever
+    // component is now the largest); a lane outside takes the exact powers
+    // (computed only when some lane needs them, so a lane's numbers never
+    // depend on the others'). One reciprocal serves the two components and
+    // the sum.
+    const GaugeLanes& g = *near;
+    const Lanes inv = 1 / (g.t1 * g.t2 * g.sum);
+    const Lanes d1 = (t1 - g.t1) * (inv * g.t2 * g.sum), d2 = (t2 - g.t2) * (inv * g.t1 * g.sum);
+    const LaneMask ok1 = lane_abs(d1) <= kSeriesReach, ok2 = lane_abs(d2) <= kSeriesReach;
+    h1 = select(o1 == m || round, Lanes(1), g.h1 + g.h1 * ex.of_h.minus_one(d1));
+    h2 = select(o2 == m || round, Lanes(1), g.h2 + g.h2 * ex.of_h.minus_one(d2));
+    if (!all_lanes(ok1)) h1 = select(ok1, h1, exact_h(o1, t1));
+    if (!all_lanes(ok2)) h2 = select(ok2, h2, exact_h(o2, t2));
+    inv_sum_old = inv * g.t1 * g.t2;
+  } else {
+    h1 = exact_h(o1, t1);
+    h2 = exact_h(o2, t2);
+  }
   const Lanes e1 = h1 * t1, e2 = h2 * t2;  // t^(p-1)
   const Lanes pw1 = e1 * t1, pw2 = e2 * t2;  // t^p
   Lanes h[3], e[3];
@@ -78,7 +150,21 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Lanes& p, const L
   e[1] = select(is1, Lanes(1), select(is0, e1, e2));
   e[2] = select(is2, Lanes(1), e2);
   const Lanes sum = (1 + pw1) + pw2;
-  const Lanes root = lane_exp(lane_log(sum) * inv_p);  // sum^(1/p)
+  Lanes root;  // sum^(1/p)
+  if (near) {
+    const Lanes d = (sum - near->sum) * inv_sum_old;  // sum = sum_old (1 + d)
+    const LaneMask ok = lane_abs(d) <= kSeriesReach;
+    root = near->root + near->root * ex.of_root.minus_one(d);
+    if (!all_lanes(ok)) root = select(ok, root, lane_exp(lane_log(sum) * ex.inv_p));
+  } else {
+    root = lane_exp(lane_log(sum) * ex.inv_p);
+  }
+  r.t1 = t1;
+  r.t2 = t2;
+  r.h1 = h1;
+  r.h2 = h2;
+  r.sum = sum;
+  r.root = root;
   const Lanes value = m * root;
   r.value = value;
   const Lanes inv_rs = 1 / (root * sum);  // 1 / sum = root inv_rs, 1 / root = sum inv_rs
@@ -118,19 +204,22 @@ Lanes support_lanes(const V3& u, const V3& half_axes, const Lanes& q) {
 // Body a: a superquadric in its own frame.
 struct LocalLanes {
   V3 inv_axes, half_axes;
-  Lanes p, q, inv_p;  // n, n / (n - 1) and 1 / n
+  Exponents ex;  // n, 1 / n and their series
+  Lanes q;       // n / (n - 1)
   static LocalLanes load(const LanePair* pairs, int count) {
     LocalLanes a;
     for (int i = 0; i < 3; ++i) {
       a.inv_axes[i] = lanes_of(count, [&](int l) { return pairs[l].a->inv_half_axes[i]; });
       a.half_axes[i] = lanes_of(count, [&](int l) { return pairs[l].a->half_axes[i]; });
     }
-    a.p = lanes_of(count, [&](int l) { return pairs[l].a->n1; });
+    a.ex = Exponents::of(lanes_of(count, [&](int l) { return pairs[l].a->n1; }));
     a.q = lanes_of(count, [&](int l) { return pairs[l].a->q1; });
-    a.inv_p = 1 / a.p;
     return a;
   }
-  GaugeLanes gauge(const V3& x) const { return scaled_gauge(x, inv_axes, p, inv_p); }
+  // near: the gauge at a nearby point, whose powers seed this one's (scaled_gauge).
+  GaugeLanes gauge(const V3& x, const GaugeLanes* near = nullptr) const {
+    return scaled_gauge(x, inv_axes, ex, near);
+  }
   void hessian(const GaugeLanes& g, Lanes hess[3][3]) const { scaled_hessian(g, inv_axes, hess); }
   Lanes support(const V3& u) const { return support_lanes(u, half_axes, q); }
 };
@@ -139,7 +228,8 @@ struct LocalLanes {
 // (rot[i][j]: body axis j's component i).
 struct PlacedLanes {
   V3 centre, inv_axes, half_axes;
-  Lanes p, q, inv_p;
+  Exponents ex;
+  Lanes q;
   Lanes rot[3][3];
   static PlacedLanes load(const LanePair* pairs, int count) {
     PlacedLanes b;
@@ -149,9 +239,8 @@ struct PlacedLanes {
       b.centre[i] = lanes_of(count, [&](int l) { return pairs[l].b_centre[i]; });
       for (int j = 0; j < 3; ++j) b.rot[i][j] = lanes_of(count, [&](int l) { return pairs[l].b_rotation(i, j); });
     }
-    b.p = lanes_of(count, [&](int l) { return pairs[l].b->n1; });
+    b.ex = Exponents::of(lanes_of(count, [&](int l) { return pairs[l].b->n1; }));
     b.q = lanes_of(count, [&](int l) { return pairs[l].b->q1; });
-    b.inv_p = 1 / b.p;
     return b;
   }
   V3 to_body(const V3& v) const {
@@ -161,8 +250,8 @@ struct PlacedLanes {
   }
   // The gauge at the a-frame point x: into b's body frame, then the gradient
   // back (R g); the Hessian's parts stay in b's frame.
-  GaugeLanes gauge(const V3& x) const {
-    GaugeLanes r = scaled_gauge(to_body(x - centre), inv_axes, p, inv_p);
+  GaugeLanes gauge(const V3& x, const GaugeLanes* near = nullptr) const {
+    GaugeLanes r = scaled_gauge(to_body(x - centre), inv_axes, ex, near);
     const V3 body = r.grad;
     for (int i = 0; i < 3; ++i) r.grad[i] = rot[i][0] * body.x + rot[i][1] * body.y + rot[i][2] * body.z;
     return r;
@@ -191,7 +280,7 @@ struct SphereLanes {
     b.radius = lanes_of(count, [&](int l) { return pairs[l].b_radius; });
     return b;
   }
-  GaugeLanes gauge(const V3& x) const {
+  GaugeLanes gauge(const V3& x, const GaugeLanes* = nullptr) const {
     const V3 v = x - centre;
     const Lanes len = norm_lanes(v);
     GaugeLanes r;
@@ -204,6 +293,7 @@ struct SphereLanes {
       r.gs[i] = u[i];
       r.w2[i] = Lanes(0);  // unused by a sphere
     }
+    r.t1 = r.t2 = r.h1 = r.h2 = r.sum = r.root = Lanes(0);  // unused by a sphere
     return r;
   }
   void hessian(const GaugeLanes& g, Lanes hess[3][3]) const {
@@ -231,10 +321,12 @@ void measure_lanes(StateLanes& s) {
   s.converged = angle <= kTolAngle && lane_abs(equal) <= kTolEqual;
 }
 
+// near: a state at a nearby point (a Newton step's start, for its trial),
+// whose gauges' powers seed these (scaled_gauge).
 template <class B>
-void evaluate_lanes(const LocalLanes& a, const B& b, StateLanes& s) {
-  s.a = a.gauge(s.x);
-  s.b = b.gauge(s.x);
+void evaluate_lanes(const LocalLanes& a, const B& b, StateLanes& s, const StateLanes* near = nullptr) {
+  s.a = a.gauge(s.x, near ? &near->a : nullptr);
+  s.b = b.gauge(s.x, near ? &near->b : nullptr);
   s.undefined = s.a.undefined || s.b.undefined;
   measure_lanes(s);
 }
@@ -347,7 +439,7 @@ void solve_impl(const LanePair* pairs, int count, LaneSolutions& out) {
     StateLanes trial;
     trial.x = s.x + dx;
     trial.mu = stdx::clamp(s.mu + dmu, Lanes(1e-9), Lanes(1 - 1e-9));
-    evaluate_lanes(a, b, trial);
+    evaluate_lanes(a, b, trial, &s);
     evaluations += select(active, Lanes(2), Lanes(0));
     const V3 rt = trial.a.grad * trial.mu + trial.b.grad * (1 - trial.mu);
     const Lanes et = (trial.a.value - trial.b.value) * inv_gmax;
@@ -369,6 +461,15 @@ void solve_impl(const LanePair* pairs, int count, LaneSolutions& out) {
       s.b.gs[i] = select(accepted, trial.b.gs[i], s.b.gs[i]);
       s.a.w2[i] = select(accepted, trial.a.w2[i], s.a.w2[i]);
       s.b.w2[i] = select(accepted, trial.b.w2[i], s.b.w2[i]);
+    }
+    // The powers, for the next iteration's trial.
+    for (auto [to, from] : {std::pair{&s.a, &trial.a}, std::pair{&s.b, &trial.b}}) {
+      to->t1 = select(accepted, from->t1, to->t1);
+      to->t2 = select(accepted, from->t2, to->t2);
+      to->h1 = select(accepted, from->h1, to->h1);
+      to->h2 = select(accepted, from->h2, to->h2);
+      to->sum = select(accepted, from->sum, to->sum);
+      to->root = select(accepted, from->root, to->root);
     }
     s.merit = select(accepted, trial.merit, s.merit);
     s.converged = (accepted && trial.converged) || (!accepted && s.converged);
