@@ -30,47 +30,63 @@ struct GaugeLanes {
   Lanes t1, t2, h1, h2, sum, root;
 };
 
-// (1 + d)^e - 1 by the binomial series to d^9, by Horner's scheme on
-// c[k] = C(e, k + 1), for |d| <= kSeriesReach: the first term left out,
-// C(e, 10) d^10, is below 1e-20 for every exponent e from 0 to 9 (n up to
-// 11), a ten-thousandth of a double's rounding. A Newton step's trial point
-// takes its powers this way from its start's: on the settled superquadric
-// bed the step moves the components by 1e-6 to 1e-4 of themselves, and nine
-// multiply-adds cost a fraction of an exp(e log t) (two of a gauge's three
-// powers and its root, for half of a touching pair's gauge evaluations).
-inline constexpr double kSeriesReach = 0x1p-6;
-inline constexpr int kSeriesTerms = 9;
+// (1 + d)^e - 1 by the binomial series to d^K, by Horner's scheme on
+// c[k] = C(e, k + 1). A Newton step's trial point takes its powers this way
+// from its start's: on the settled superquadric bed the step moves the
+// components by 1e-6 to 1e-4 of themselves and their sum by less, and a
+// series of multiply-adds costs a fraction of an exp(e log t) (two of a
+// gauge's three powers and its root, for half of a touching pair's gauge
+// evaluations).
+template <int K>
 struct Binomial {
-  Lanes c[kSeriesTerms];
+  Lanes c[K];
   // c[k] = c[k-1] (e - k) / (k + 1), the division by a constant's reciprocal
   // (a division of eight lanes costs as much as several multiplications; the
   // coefficients' rounding, a few parts in 1e16, is that of the series' sum).
   static Binomial of(const Lanes& e) {
-    static constexpr double kInverse[kSeriesTerms] = {1.0,     1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5,
-                                                      1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9};
+    static constexpr double kInverse[9] = {1.0, 1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5, 1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9};
+    static_assert(K <= 9);
     Binomial b;
     b.c[0] = e;
-    for (int k = 1; k < kSeriesTerms; ++k) b.c[k] = b.c[k - 1] * (e - k) * kInverse[k];
+    for (int k = 1; k < K; ++k) b.c[k] = b.c[k - 1] * (e - k) * kInverse[k];
     return b;
   }
   Lanes minus_one(const Lanes& d) const {
-    Lanes s = c[kSeriesTerms - 1];
-    for (int k = kSeriesTerms - 2; k >= 0; --k) s = c[k] + d * s;
+    Lanes s = c[K - 1];
+    for (int k = K - 2; k >= 0; --k) s = c[k] + d * s;
     return d * s;
   }
 };
+// The components' h = t^(p-2), exponents 0 to 9 (n up to 11): for |d| <=
+// 2^-6 the first term left out, C(e, 10) d^10, is below 1e-20, a
+// ten-thousandth of a double's rounding.
+inline constexpr double kPowerReach = 0x1p-6;
+using PowerSeries = Binomial<9>;
+// The root sum^(1/p), exponents 1/p in (0, 1/2]: for |d| <= 2^-10,
+// C(e, 7) d^7 is below 1e-22.
+inline constexpr double kRootReach = 0x1p-10;
+using RootSeries = Binomial<6>;
 
 // A body's exponents with their series: p - 2 for the components' h, 1 / p
 // for the root.
 struct Exponents {
   Lanes p, inv_p;
-  Binomial of_h, of_root;
-  static Exponents of(const Lanes& p) {
-    Exponents e;
-    e.p = p;
-    e.inv_p = 1 / p;
-    e.of_h = Binomial::of(p - 2);
-    e.of_root = Binomial::of(e.inv_p);
+  PowerSeries of_h;
+  RootSeries of_root;
+  // Kept per thread and per body (`which`) from the last batch: a bed's
+  // batches mostly repeat the exponents of the one before (one blocky
+  // species), and the series' coefficients are a few dozen operations.
+  static const Exponents& of(const Lanes& p, int which) {
+    thread_local Exponents kept[2];
+    thread_local bool filled[2] = {false, false};
+    Exponents& e = kept[which];
+    if (!filled[which] || !all_lanes(e.p == p)) {
+      e.p = p;
+      e.inv_p = 1 / p;
+      e.of_h = PowerSeries::of(p - 2);
+      e.of_root = RootSeries::of(e.inv_p);
+      filled[which] = true;
+    }
     return e;
   }
 };
@@ -122,7 +138,7 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Exponents& ex, co
   if (near) {
     // A point near one whose powers are known (a Newton step's trial from its
     // start): t = t_old (1 + d), h = h_old (1 + d)^(p-2) where |d| <=
-    // kSeriesReach (h is a function of t alone, so this holds whichever
+    // kPowerReach (h is a function of t alone, so this holds whichever
     // component is now the largest); a lane outside takes the exact powers
     // (computed only when some lane needs them, so a lane's numbers never
     // depend on the others'). One reciprocal serves the two components and
@@ -130,7 +146,7 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Exponents& ex, co
     const GaugeLanes& g = *near;
     const Lanes inv = 1 / (g.t1 * g.t2 * g.sum);
     const Lanes d1 = (t1 - g.t1) * (inv * g.t2 * g.sum), d2 = (t2 - g.t2) * (inv * g.t1 * g.sum);
-    const LaneMask ok1 = lane_abs(d1) <= kSeriesReach, ok2 = lane_abs(d2) <= kSeriesReach;
+    const LaneMask ok1 = lane_abs(d1) <= kPowerReach, ok2 = lane_abs(d2) <= kPowerReach;
     h1 = select(o1 == m || round, Lanes(1), g.h1 + g.h1 * ex.of_h.minus_one(d1));
     h2 = select(o2 == m || round, Lanes(1), g.h2 + g.h2 * ex.of_h.minus_one(d2));
     if (!all_lanes(ok1)) h1 = select(ok1, h1, exact_h(o1, t1));
@@ -153,7 +169,7 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Exponents& ex, co
   Lanes root;  // sum^(1/p)
   if (near) {
     const Lanes d = (sum - near->sum) * inv_sum_old;  // sum = sum_old (1 + d)
-    const LaneMask ok = lane_abs(d) <= kSeriesReach;
+    const LaneMask ok = lane_abs(d) <= kRootReach;
     root = near->root + near->root * ex.of_root.minus_one(d);
     if (!all_lanes(ok)) root = select(ok, root, lane_exp(lane_log(sum) * ex.inv_p));
   } else {
@@ -204,7 +220,7 @@ Lanes support_lanes(const V3& u, const V3& half_axes, const Lanes& q) {
 // Body a: a superquadric in its own frame.
 struct LocalLanes {
   V3 inv_axes, half_axes;
-  Exponents ex;  // n, 1 / n and their series
+  const Exponents* ex;  // n, 1 / n and their series (Exponents::of's, kept per thread)
   Lanes q;       // n / (n - 1)
   static LocalLanes load(const LanePair* pairs, int count) {
     LocalLanes a;
@@ -212,13 +228,13 @@ struct LocalLanes {
       a.inv_axes[i] = lanes_of(count, [&](int l) { return pairs[l].a->inv_half_axes[i]; });
       a.half_axes[i] = lanes_of(count, [&](int l) { return pairs[l].a->half_axes[i]; });
     }
-    a.ex = Exponents::of(lanes_of(count, [&](int l) { return pairs[l].a->n1; }));
+    a.ex = &Exponents::of(lanes_of(count, [&](int l) { return pairs[l].a->n1; }), 0);
     a.q = lanes_of(count, [&](int l) { return pairs[l].a->q1; });
     return a;
   }
   // near: the gauge at a nearby point, whose powers seed this one's (scaled_gauge).
   GaugeLanes gauge(const V3& x, const GaugeLanes* near = nullptr) const {
-    return scaled_gauge(x, inv_axes, ex, near);
+    return scaled_gauge(x, inv_axes, *ex, near);
   }
   void hessian(const GaugeLanes& g, Lanes hess[3][3]) const { scaled_hessian(g, inv_axes, hess); }
   Lanes support(const V3& u) const { return support_lanes(u, half_axes, q); }
@@ -228,7 +244,7 @@ struct LocalLanes {
 // (rot[i][j]: body axis j's component i).
 struct PlacedLanes {
   V3 centre, inv_axes, half_axes;
-  Exponents ex;
+  const Exponents* ex;
   Lanes q;
   Lanes rot[3][3];
   static PlacedLanes load(const LanePair* pairs, int count) {
@@ -239,7 +255,7 @@ struct PlacedLanes {
       b.centre[i] = lanes_of(count, [&](int l) { return pairs[l].b_centre[i]; });
       for (int j = 0; j < 3; ++j) b.rot[i][j] = lanes_of(count, [&](int l) { return pairs[l].b_rotation(i, j); });
     }
-    b.ex = Exponents::of(lanes_of(count, [&](int l) { return pairs[l].b->n1; }));
+    b.ex = &Exponents::of(lanes_of(count, [&](int l) { return pairs[l].b->n1; }), 1);
     b.q = lanes_of(count, [&](int l) { return pairs[l].b->q1; });
     return b;
   }
@@ -251,7 +267,7 @@ struct PlacedLanes {
   // The gauge at the a-frame point x: into b's body frame, then the gradient
   // back (R g); the Hessian's parts stay in b's frame.
   GaugeLanes gauge(const V3& x, const GaugeLanes* near = nullptr) const {
-    GaugeLanes r = scaled_gauge(to_body(x - centre), inv_axes, ex, near);
+    GaugeLanes r = scaled_gauge(to_body(x - centre), inv_axes, *ex, near);
     const V3 body = r.grad;
     for (int i = 0; i < 3; ++i) r.grad[i] = rot[i][0] * body.x + rot[i][1] * body.y + rot[i][2] * body.z;
     return r;
