@@ -109,4 +109,31 @@ inline Lanes lane_exp(const Lanes& y_lanes) {
 // t = 1 and 0 at t = 0.
 inline Lanes lane_pow_unit(const Lanes& t, const Lanes& p) { return lane_exp(p * lane_log(t)); }
 
+// (1 + d)^e - 1 on every lane by the binomial series to d^K, Horner's scheme
+// on c[k] = C(e, k + 1): for a power known at t_0, t^e = t_0^e + t_0^e
+// minus_one(d) with t = t_0 (1 + d), a few multiply-adds where exp(e log t)
+// takes a division and some thirty operations. The caller bounds |d| so that
+// the first term left out, C(e, K + 1) d^(K + 1), is below a double's
+// rounding (for exponents e in [0, 9]: K = 9 and |d| <= 2^-6 leave less than
+// 1e-20; K = 6 and |d| <= 2^-10 less than 1e-22 for e in [0, 1/2]).
+template <int K>
+struct BinomialSeries {
+  static_assert(K >= 1 && K <= 9);
+  Lanes c[K];
+  // c[k] = c[k-1] (e - k) / (k + 1), the division by a constant's reciprocal
+  // (the coefficients' rounding, a few parts in 1e16, is that of the sum).
+  static BinomialSeries of(const Lanes& e) {
+    static constexpr double kInverse[9] = {1.0, 1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5, 1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9};
+    BinomialSeries b;
+    b.c[0] = e;
+    for (int k = 1; k < K; ++k) b.c[k] = b.c[k - 1] * (e - k) * kInverse[k];
+    return b;
+  }
+  Lanes minus_one(const Lanes& d) const {
+    Lanes s = c[K - 1];
+    for (int k = K - 2; k >= 0; --k) s = c[k] + d * s;
+    return d * s;
+  }
+};
+
 }  // namespace demix

@@ -30,42 +30,21 @@ struct GaugeLanes {
   Lanes t1, t2, h1, h2, sum, root;
 };
 
-// (1 + d)^e - 1 by the binomial series to d^K, by Horner's scheme on
-// c[k] = C(e, k + 1). A Newton step's trial point takes its powers this way
-// from its start's: on the settled superquadric bed the step moves the
-// components by 1e-6 to 1e-4 of themselves and their sum by less, and a
-// series of multiply-adds costs a fraction of an exp(e log t) (two of a
-// gauge's three powers and its root, for half of a touching pair's gauge
-// evaluations).
-template <int K>
-struct Binomial {
-  Lanes c[K];
-  // c[k] = c[k-1] (e - k) / (k + 1), the division by a constant's reciprocal
-  // (a division of eight lanes costs as much as several multiplications; the
-  // coefficients' rounding, a few parts in 1e16, is that of the series' sum).
-  static Binomial of(const Lanes& e) {
-    static constexpr double kInverse[9] = {1.0, 1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5, 1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9};
-    static_assert(K <= 9);
-    Binomial b;
-    b.c[0] = e;
-    for (int k = 1; k < K; ++k) b.c[k] = b.c[k - 1] * (e - k) * kInverse[k];
-    return b;
-  }
-  Lanes minus_one(const Lanes& d) const {
-    Lanes s = c[K - 1];
-    for (int k = K - 2; k >= 0; --k) s = c[k] + d * s;
-    return d * s;
-  }
-};
+// A Newton step's trial point takes its powers by series from its start's
+// (core/lane_math.hpp, BinomialSeries): on the settled superquadric bed the
+// step moves the components by 1e-6 to 1e-4 of themselves and their sum by
+// less, and a series of multiply-adds costs a fraction of an exp(e log t)
+// (two of a gauge's three powers and its root, for half of a touching pair's
+// gauge evaluations).
 // The components' h = t^(p-2), exponents 0 to 9 (n up to 11): for |d| <=
 // 2^-6 the first term left out, C(e, 10) d^10, is below 1e-20, a
 // ten-thousandth of a double's rounding.
 inline constexpr double kPowerReach = 0x1p-6;
-using PowerSeries = Binomial<9>;
+using PowerSeries = BinomialSeries<9>;
 // The root sum^(1/p), exponents 1/p in (0, 1/2]: for |d| <= 2^-10,
 // C(e, 7) d^7 is below 1e-22.
 inline constexpr double kRootReach = 0x1p-10;
-using RootSeries = Binomial<6>;
+using RootSeries = BinomialSeries<6>;
 
 // A body's exponents with their series: p - 2 for the components' h, 1 / p
 // for the root.
