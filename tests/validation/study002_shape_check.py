@@ -16,15 +16,15 @@ shape acts alone and goes the paper's way. Asserted, with margins a broken
 engine would miss (observed values of the stored runs in parentheses):
   - equal half-axis, n = 4.55 and 10.05, 9 revolutions: D_sr of spheres
     against blocky particles over the last three revolutions at most -0.03
-    (-0.062, -0.082; a mixed bed gives about 0, the start -0.001 and +0.007)
+    (-0.064, -0.077; a mixed bed gives about 0, the start -0.001 and +0.006)
     and their share of the annuli's volume lower in the kernel (the middle
-    third of the bed's radial span) than in the corona (0.42 against 0.51,
-    0.39 against 0.49): the blocky particles in the corona; the spheres faster in the flowing
-    layer in at most 20 % of the samples (5 %, 2 %);
+    third of the bed's radial span) than in the corona (0.41 against 0.50,
+    0.40 against 0.49): the blocky particles in the corona; the spheres faster in the flowing
+    layer in at most 20 % of the samples (6 %, 4 %);
   - equal volume, n = 10.05, 3 revolutions: the spheres faster in at least
-    55 % of the samples (72 %) and in at least 0.3 more of them than at equal
+    55 % of the samples (70 %) and in at least 0.3 more of them than at equal
     half-axis; D_sr over the second half of the rotation at least +0.005
-    (+0.022, from +0.002): the blocky particles drift to the core, slowly, as the paper
+    (+0.025, from +0.002): the blocky particles drift to the core, slowly, as the paper
     says shape segregation does;
   - equal half-axis, n = 2.5 (shape ratio 1.25, 3 revolutions): the spheres
     faster more often than at n = 10.05, where the blocky particles are
