@@ -72,34 +72,49 @@ TEST(LaneMath, PowersOfTheUnitIntervalAsTheGaugesTakeThem) {
 // The series the superquadric lanes take a trial point's powers by
 // (growth_lanes.cpp): from t_0^e, the power at t = t_0 (1 + d) within a few
 // ulps of the library's pow, over the bounds the lanes use (exponents n - 2
-// for n from 2 to 11 with |d| <= 2^-6 and nine terms; roots 1/n with |d| <=
-// 2^-10 and six terms), and at the bounds' edge.
+// for n from 2 to 20, the superquadrics' range, with |d| within
+// binomial9_reach and nine terms; roots 1/n within kBinomial6RootReach and
+// six terms), and at the bounds' edge.
 TEST(LaneMath, BinomialSeriesGivesThePowerNearAKnownOne) {
   Rng rng(13);
   double worst_power = 0, worst_root = 0;
-  for (int k = 0; k < 20000; ++k) {
+  int taken = 0;
+  for (int k = 0; k < 40000; ++k) {
     const Lanes t0 = fill(rng, 0.01, 1.0, true);
-    const Lanes n = fill(rng, 2.0, 11.0, false);
+    const Lanes n = fill(rng, 2.0, 20.0, false);
+    const Lanes reach = binomial9_reach(n - 2);
+    // The step, at the bound every fourth time, and then d as the lanes take
+    // it from the two points.
     const bool edge = k % 4 == 0;
-    // The step, and then d as the lanes take it from the two points.
-    const Lanes step = edge ? Lanes([&](auto) { return rng.uniform(0.0, 1.0) < 0.5 ? -0x1p-6 : 0x1p-6; })
-                            : fill(rng, -0x1p-6, 0x1p-6, false);
-    const Lanes t = t0 * (1 + step), d = (t - t0) / t0;
-    const Lanes s0 = 1 + 2 * t0, s = s0 * (1 + step * 0x1p-4), ds = (s - s0) / s0;  // within 2^-10
+    const Lanes unit = edge ? Lanes([&](auto) { return rng.uniform(0.0, 1.0) < 0.5 ? -1.0 : 1.0; })
+                            : fill(rng, -1.0, 1.0, false);
+    const Lanes t = t0 * (1 + unit * reach), d = (t - t0) / t0;
+    const Lanes s0 = 1 + 2 * t0, s = s0 * (1 + unit * kBinomial6RootReach), ds = (s - s0) / s0;
     const Lanes by_power = BinomialSeries<9>::of(n - 2).minus_one(d);
     const Lanes by_root = BinomialSeries<6>::of(1 / n).minus_one(ds);
     for (std::size_t l = 0; l < kLanes; ++l) {
-      if (!(std::fabs(double(d[l])) <= 0x1p-6) || !(std::fabs(double(ds[l])) <= 0x1p-10)) continue;
+      if (!(std::fabs(double(d[l])) <= double(reach[l])) || !(std::fabs(double(ds[l])) <= kBinomial6RootReach))
+        continue;  // rounded past the bound: the lanes take the exact power there
+      ++taken;
       const double e = double(n[l]) - 2, h0 = std::pow(double(t0[l]), e);
       worst_power = std::max(worst_power, ulps(h0 + h0 * double(by_power[l]), std::pow(double(t[l]), e)));
       const double r0 = std::pow(double(s0[l]), 1 / double(n[l]));
       worst_root = std::max(worst_root, ulps(r0 + r0 * double(by_root[l]), std::pow(double(s[l]), 1 / double(n[l]))));
     }
   }
+  EXPECT_GT(taken, 200000);
   EXPECT_LT(worst_power, 4.0);
   EXPECT_LT(worst_root, 4.0);
   RecordProperty("worst_ulps_power", std::to_string(worst_power));
   RecordProperty("worst_ulps_root", std::to_string(worst_root));
+}
+
+// Above the bound's exponents no d qualifies: the lanes take the exact power.
+TEST(LaneMath, BinomialReachEndsWithTheSuperquadricsRange) {
+  EXPECT_EQ(binomial9_reach(Lanes(9.0))[0], 0x1p-6);
+  EXPECT_EQ(binomial9_reach(Lanes(9.5))[0], 0x1p-9);
+  EXPECT_EQ(binomial9_reach(Lanes(18.0))[0], 0x1p-9);
+  EXPECT_EQ(binomial9_reach(Lanes(18.5))[0], 0.0);
 }
 
 TEST(LaneMath, ExactPointsAndTheEdgesOfTheRange) {

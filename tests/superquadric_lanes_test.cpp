@@ -288,6 +288,19 @@ TEST(SuperquadricLanes, APairsResultDoesNotDependOnItsBatch) {
     spheres.push_back(warm_sphere(w.a[k], rng, false, warm.back()));
   }
   expect_batch_independent(w.a, spheres, warm, superquadric_sphere_contacts);
+  // Exponents mixed within the batches (n = 2.5, 4.55 and 16: the series'
+  // reach per lane, and its coefficients kept per thread, Exponents::of).
+  const WarmPairs mixed[3] = {warm_pairs(2.5, 70, 23, -0.05, 0.08), warm_pairs(4.55, 70, 24, -0.05, 0.08),
+                              warm_pairs(16.0, 70, 25, -0.05, 0.08)};
+  std::vector<PlacedSuperquadric> ma, mb;
+  std::vector<PairWarmStart> mw;
+  for (std::size_t k = 0; k < 70; ++k)
+    for (const WarmPairs& m : mixed) {
+      ma.push_back(m.a[k]);
+      mb.push_back(m.b[k]);
+      mw.push_back(m.warm[k]);
+    }
+  expect_batch_independent(ma, mb, mw, superquadric_contacts);
 }
 
 // n = 2, a = b = c: the sphere contact (overlap, normal, point r_i - delta/2

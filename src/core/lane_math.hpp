@@ -114,8 +114,7 @@ inline Lanes lane_pow_unit(const Lanes& t, const Lanes& p) { return lane_exp(p *
 // minus_one(d) with t = t_0 (1 + d), a few multiply-adds where exp(e log t)
 // takes a division and some thirty operations. The caller bounds |d| so that
 // the first term left out, C(e, K + 1) d^(K + 1), is below a double's
-// rounding (for exponents e in [0, 9]: K = 9 and |d| <= 2^-6 leave less than
-// 1e-20; K = 6 and |d| <= 2^-10 less than 1e-22 for e in [0, 1/2]).
+// rounding: binomial9_reach and kBinomial6RootReach below.
 template <int K>
 struct BinomialSeries {
   static_assert(K >= 1 && K <= 9);
@@ -135,5 +134,16 @@ struct BinomialSeries {
     return d * s;
   }
 };
+
+// The largest |d| for which BinomialSeries<9> leaves out less than 1.1e-20 of
+// (1 + d)^e, by the exponent: 2^-6 for e up to 9 (C(e, 10) 2^-60 at most
+// 1.03e-20, at e = 8.7), 2^-9 up to 18 (superquadric exponents n up to 20:
+// C(18, 10) 2^-90 = 3.5e-23); none above (0: no d qualifies).
+inline Lanes binomial9_reach(const Lanes& e) {
+  return select(e <= 9, Lanes(0x1p-6), select(e <= 18, Lanes(0x1p-9), Lanes(0.0)));
+}
+// The same for BinomialSeries<6> and exponents in [0, 1/2] (roots 1/n, n >= 2):
+// C(1/2, 7) 2^-70 = 1.8e-23.
+inline constexpr double kBinomial6RootReach = 0x1p-10;
 
 }  // namespace demix

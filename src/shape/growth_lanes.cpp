@@ -36,14 +36,9 @@ struct GaugeLanes {
 // less, and a series of multiply-adds costs a fraction of an exp(e log t)
 // (two of a gauge's three powers and its root, for half of a touching pair's
 // gauge evaluations).
-// The components' h = t^(p-2), exponents 0 to 9 (n up to 11): for |d| <=
-// 2^-6 the first term left out, C(e, 10) d^10, is below 1e-20, a
-// ten-thousandth of a double's rounding.
-inline constexpr double kPowerReach = 0x1p-6;
+// The components' h = t^(p-2) to d^9, within binomial9_reach(p - 2) (2^-6
+// up to n = 11, 2^-9 up to n = 20); the root sum^(1/p) to d^6 within 2^-10.
 using PowerSeries = BinomialSeries<9>;
-// The root sum^(1/p), exponents 1/p in (0, 1/2]: for |d| <= 2^-10,
-// C(e, 7) d^7 is below 1e-22.
-inline constexpr double kRootReach = 0x1p-10;
 using RootSeries = BinomialSeries<6>;
 
 // A body's exponents with their series: p - 2 for the components' h, 1 / p
@@ -52,9 +47,12 @@ struct Exponents {
   Lanes p, inv_p;
   PowerSeries of_h;
   RootSeries of_root;
+  Lanes power_reach;  // binomial9_reach(p - 2), per lane
   // Kept per thread and per body (`which`) from the last batch: a bed's
   // batches mostly repeat the exponents of the one before (one blocky
-  // species), and the series' coefficients are a few dozen operations.
+  // species), and the series' coefficients are a few dozen operations. The
+  // reference holds until this thread's next call with the same `which` (one
+  // first body and one second body are loaded per batch, one batch at a time).
   static const Exponents& of(const Lanes& p, int which) {
     thread_local Exponents kept[2];
     thread_local bool filled[2] = {false, false};
@@ -64,6 +62,7 @@ struct Exponents {
       e.inv_p = 1 / p;
       e.of_h = PowerSeries::of(p - 2);
       e.of_root = RootSeries::of(e.inv_p);
+      e.power_reach = binomial9_reach(p - 2);
       filled[which] = true;
     }
     return e;
@@ -116,8 +115,8 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Exponents& ex, co
   Lanes inv_sum_old(0.0);
   if (near) {
     // A point near one whose powers are known (a Newton step's trial from its
-    // start): t = t_old (1 + d), h = h_old (1 + d)^(p-2) where |d| <=
-    // kPowerReach (h is a function of t alone, so this holds whichever
+    // start): t = t_old (1 + d), h = h_old (1 + d)^(p-2) where |d| is within
+    // the lane's power_reach (h is a function of t alone, so this holds whichever
     // component is now the largest); a lane outside takes the exact powers
     // (computed only when some lane needs them, so a lane's numbers never
     // depend on the others'). One reciprocal serves the two components and
@@ -125,7 +124,7 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Exponents& ex, co
     const GaugeLanes& g = *near;
     const Lanes inv = 1 / (g.t1 * g.t2 * g.sum);
     const Lanes d1 = (t1 - g.t1) * (inv * g.t2 * g.sum), d2 = (t2 - g.t2) * (inv * g.t1 * g.sum);
-    const LaneMask ok1 = lane_abs(d1) <= kPowerReach, ok2 = lane_abs(d2) <= kPowerReach;
+    const LaneMask ok1 = lane_abs(d1) <= ex.power_reach, ok2 = lane_abs(d2) <= ex.power_reach;
     h1 = select(o1 == m || round, Lanes(1), g.h1 + g.h1 * ex.of_h.minus_one(d1));
     h2 = select(o2 == m || round, Lanes(1), g.h2 + g.h2 * ex.of_h.minus_one(d2));
     if (!all_lanes(ok1)) h1 = select(ok1, h1, exact_h(o1, t1));
@@ -148,7 +147,7 @@ GaugeLanes scaled_gauge(const V3& x, const V3& inv_axes, const Exponents& ex, co
   Lanes root;  // sum^(1/p)
   if (near) {
     const Lanes d = (sum - near->sum) * inv_sum_old;  // sum = sum_old (1 + d)
-    const LaneMask ok = lane_abs(d) <= kRootReach;
+    const LaneMask ok = lane_abs(d) <= kBinomial6RootReach;
     root = near->root + near->root * ex.of_root.minus_one(d);
     if (!all_lanes(ok)) root = select(ok, root, lane_exp(lane_log(sum) * ex.inv_p));
   } else {
