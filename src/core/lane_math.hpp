@@ -2,7 +2,8 @@
 // The natural logarithm and the exponential on every lane of a Lanes vector
 // (core/lanes.hpp), for the superquadric gauges on lanes (shape/
 // growth_lanes.cpp), whose powers |t|^p = exp(p log t) the library's pow
-// can only take one lane at a time.
+// can only take one lane at a time; and the binomial series by which a power
+// near a known one is taken (BinomialSeries, at the end).
 //
 // Both reduce the argument by the binary exponent and sum a short series,
 // the scheme of Cody & Waite (Software Manual for the Elementary Functions,
